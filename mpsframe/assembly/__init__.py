@@ -1,0 +1,1 @@
+"""Binds a validated config and the chosen stages into one runnable step."""

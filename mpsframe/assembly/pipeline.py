@@ -1,0 +1,277 @@
+"""Bind a resolved scene into one runnable time step, compiled once per scene.
+
+The step is a short named list of phases, written out once in the order of the
+paper's algorithm (SPEC §1, eqs. 8-12).  A phase is assembled only when the scene
+needs it — no viscosity phase for nu = 0, no start-of-step number density unless a
+stage reads it, no collision phase for ``collision: none`` — and only the fields the
+assembled phases touch are allocated (DESIGN §4).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+from mpsframe.assembly.resolve import Resolved
+from mpsframe.core import lattice as lattice_constants
+from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
+from mpsframe.core.neighbours import build_neighbour_list
+from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
+from mpsframe.core.ppe import assemble_ppe, gather_pressure, number_unknowns, scatter_pressure
+from mpsframe.core.state import NeighbourList, ParticleState
+from mpsframe.geometry.lattice import ParticleSet, build_particles
+from mpsframe.stages.base import BuildContext
+
+
+class StepFailure(RuntimeError):
+    """A guard stopped the run; ``phase`` names the stage that failed."""
+
+    def __init__(self, phase: str, message: str):
+        super().__init__(message)
+        self.phase = phase
+
+
+@dataclass
+class Phase:
+    name: str
+    run: Callable[[float], None]
+    reads: tuple[str, ...] = ()
+    writes: tuple[str, ...] = ()
+
+
+@dataclass
+class SolverStats:
+    solves: int = 0
+    iterations_total: int = 0
+    iterations_max: int = 0
+    residual_max: float = 0.0
+    unknowns_last: int = 0
+
+    def add(self, iterations: int, residual: float, unknowns: int) -> None:
+        self.solves += 1
+        self.iterations_total += iterations
+        self.iterations_max = max(self.iterations_max, iterations)
+        self.residual_max = max(self.residual_max, residual)
+        self.unknowns_last = unknowns
+
+    def as_dict(self) -> dict:
+        return {
+            "solves": self.solves,
+            "iterations_total": self.iterations_total,
+            "iterations_mean": self.iterations_total / self.solves if self.solves else 0.0,
+            "iterations_max": self.iterations_max,
+            "relative_residual_max": self.residual_max,
+            "unknowns_last": self.unknowns_last,
+        }
+
+
+def scene_context(res: Resolved, kernel=None) -> BuildContext:
+    cfg = res.config
+    n = cfg.numerics
+    l0 = n.l0
+    ctx = BuildContext(
+        dim=cfg.scene.dimension,
+        l0=l0,
+        rho=cfg.physics.rho,
+        nu=cfg.physics.nu,
+        gravity=np.asarray(cfg.physics.gravity, float),
+        re_n=n.re_number_density * l0,
+        re_grad=n.re_gradient * l0,
+        re_lap=n.re_laplacian * l0,
+    )
+    if kernel is None:
+        return ctx
+    d = ctx.dim
+    return dataclasses.replace(
+        ctx,
+        kernel=kernel,
+        n0=lattice_constants.number_density0(d, l0, ctx.re_n, kernel),
+        n0_grad=lattice_constants.number_density0(d, l0, ctx.re_grad, kernel),
+        n0_lap=lattice_constants.number_density0(d, l0, ctx.re_lap, kernel),
+        lam=lattice_constants.laplacian_lambda(d, l0, ctx.re_lap, kernel),
+    )
+
+
+@dataclass
+class Simulation:
+    """The assembled solver of one scene: particle state, phases, and their timers."""
+
+    res: Resolved
+    ctx: BuildContext
+    particles: ParticleSet
+    state: ParticleState
+    phases: list[Phase]
+    t: float = 0.0
+    step_index: int = 0
+    dt: float = 0.0
+    timers: dict[str, float] = field(default_factory=dict)
+    solver_stats: SolverStats = field(default_factory=SolverStats)
+    nbrs: NeighbourList | None = None
+    compile_time_s: float = 0.0
+
+    # -- stepping -----------------------------------------------------------------------
+    def choose_dt(self, limit: float = math.inf) -> float:
+        """dt = min(numerics.dt, courant * l0 / max|v|, the time left to ``limit``)."""
+        n = self.res.config.numerics
+        dt = n.dt
+        if n.courant is not None:
+            vmax = max_speed(self.state["v"], self.state["type"])
+            if vmax > 0:
+                dt = min(dt, n.courant * n.l0 / vmax)
+        if self.ctx.nu > 0:
+            dt = min(dt, 0.2 * n.l0**2 / self.ctx.nu)  # explicit viscous limit
+        if limit - self.t < dt * (1 + 1e-9):
+            dt = max(limit - self.t, 1e-12)
+        return dt
+
+    def step(self, dt: float) -> None:
+        self.dt = dt
+        for phase in self.phases:
+            t0 = time.perf_counter()
+            phase.run(dt)
+            self.timers[phase.name] = self.timers.get(phase.name, 0.0) + time.perf_counter() - t0
+        self.t += dt
+        self.step_index += 1
+
+    def phase_names(self) -> list[str]:
+        return [p.name for p in self.phases]
+
+
+def build_simulation(res: Resolved) -> Simulation:
+    """Generate particles, build every chosen stage and assemble the phase list."""
+    cfg = res.config
+    n = cfg.numerics
+    t_compile = time.perf_counter()
+    kernel = res.stages["kernel"].build(scene_context(res))
+    ctx = scene_context(res, kernel)
+    particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers)
+    state = ParticleState.from_arrays(particles.x, particles.type, particles.v)
+    sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
+    sim.phases = _assemble_phases(sim)
+    for ph in sim.phases:
+        state.ensure(f for f in ph.reads + ph.writes if f not in state)
+    state.ensure(["n", "surface"])
+    sim.compile_time_s = time.perf_counter() - t_compile
+    return sim
+
+
+def _assemble_phases(sim: Simulation) -> list[Phase]:
+    res, ctx, st = sim.res, sim.ctx, sim.state
+    cfg = res.config
+    num = cfg.numerics
+    stages = res.stages
+    weight = ctx.kernel
+    dim = ctx.dim
+    r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
+    lo = np.asarray(cfg.scene.domain.min, float)
+    hi = np.asarray(cfg.scene.domain.max, float)
+    gravity = ctx.gravity
+    lap_coef = 2 * dim / (ctx.n0_lap * ctx.lam)  # eq. (6)
+    qc = cfg.physics.rho * num.compressibility  # divided by dt^2 per step
+    detect = stages["free_surface"].build(ctx)
+    fill_source = stages["ppe_source"].build(ctx)
+    gradient = stages["gradient"].build(ctx)
+    solve = stages["solver"].build(ctx)
+    collide = stages["collision"].build(ctx)
+    reads_all = set()
+    for kind in ("free_surface", "ppe_source", "gradient", "collision"):
+        reads_all |= set(stages[kind].fields_read())
+    phases: list[Phase] = []
+
+    def neighbours(dt):
+        # the skin keeps the list valid for the predicted positions of this step
+        vmax = max_speed(st["v"], st["type"])
+        if not math.isfinite(vmax):
+            raise StepFailure("neighbours", "a fluid velocity is NaN or infinite")
+        skin = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0
+        start, index = build_neighbour_list(st["x"], r_max + skin)
+        sim.nbrs = NeighbourList(start, index, r_max + skin)
+
+    phases.append(Phase("neighbours", neighbours, ("x",)))
+
+    if "n_k" in reads_all:
+        phases.append(Phase(
+            "number_density_k",
+            lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n_k"]),
+            ("x",), ("n_k",),
+        ))
+
+    if ctx.nu > 0:
+        phases.append(Phase(
+            "viscosity",  # nu lap(V), eq. (6) applied to V for eq. (8)
+            lambda dt: compute_laplacian_vector(st["x"], st["v"], st["type"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_lap, lap_coef, st["accel"]),
+            ("x", "v"), ("accel",),
+        ))
+
+    def explicit_predict(dt):
+        if ctx.nu <= 0:
+            st["accel"].fill(0.0)
+        add_gravity(st["accel"], st["type"], ctx.nu, gravity)  # eq. (8)
+        predict(st["x"], st["v"], st["type"], st["accel"], dt)  # eqs. (8)-(9)
+
+    phases.append(Phase("predict", explicit_predict, ("accel",), ("x", "v", "accel")))
+    phases.append(Phase(
+        "number_density",  # n* at r*, eq. (5)
+        lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n"]),
+        ("x",), ("n",),
+    ))
+    phases.append(Phase("free_surface", lambda dt: detect(st, sim.nbrs), stages["free_surface"].fields_read(), stages["free_surface"].writes))
+    phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.nbrs, dt), stages["ppe_source"].fields_read(), stages["ppe_source"].writes))
+
+    system = {}
+    row_of = np.empty(st.n, dtype=np.int64)
+
+    def ppe_matrix(dt):
+        rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
+        indptr, indices, data, rhs = assemble_ppe(
+            st["x"], st["type"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"],
+        )
+        system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
+        system["b"] = rhs
+        system["rows"] = particle_of_row
+
+    phases.append(Phase("ppe_matrix", ppe_matrix, ("x", "type", "surface", "source")))
+
+    def ppe_solve(dt):
+        A, b, rows = system["A"], system["b"], system["rows"]
+        x0 = np.empty(rows.shape[0])
+        gather_pressure(st["p"], rows, x0)
+        result = solve(A, b, x0)
+        sim.solver_stats.add(result.iterations, result.residual, rows.shape[0])
+        if not result.converged:
+            raise StepFailure(
+                "solver",
+                f"the PPE solve ({stages['solver'].name}) did not converge: relative residual "
+                f"{result.residual:.3g} after {result.iterations} iterations for {rows.shape[0]} unknowns",
+            )
+        scatter_pressure(result.x, row_of, num.clamp_negative_pressure, st["p"])
+
+    phases.append(Phase("ppe_solve", ppe_solve, (), ("p",)))
+    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.nbrs), stages["gradient"].fields_read(), stages["gradient"].writes))
+
+    def pressure_correct(dt):
+        pressure_velocity_change(st["grad_p"], st["type"], ctx.rho, dt, st["dv"])  # eq. (11)
+        correct(st["x"], st["v"], st["type"], st["dv"], dt)  # eqs. (11)-(12)
+
+    phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
+
+    if collide is not None:
+        phases.append(Phase("collision", lambda dt: collide(st, sim.nbrs, dt), stages["collision"].fields_read(), stages["collision"].writes))
+
+    def guards(dt):
+        vmax = max_speed(st["v"], st["type"])
+        if not math.isfinite(vmax):
+            raise StepFailure("correct", "a fluid velocity became NaN or infinite")
+        out, first = count_outside(st["x"], st["type"], lo, hi)
+        if out:
+            pos = ", ".join(f"{c:.4g}" for c in st["x"][first])
+            raise StepFailure("correct", f"{out} fluid particle(s) left the domain (particle {first} at ({pos}) m)")
+
+    phases.append(Phase("guards", guards, ("x", "v")))
+    return phases

@@ -1,0 +1,89 @@
+"""Second validation phase: pick each stage and sink by name and check its parameters.
+
+The first phase (``mpsframe.config``) validated the outer structure; here each
+``{type: name, ...}`` is looked up in its registry (after loading the scene's plugin
+files) and its remaining keys are validated against that implementation's ``Params``.
+Errors carry the YAML path and line of the offending key.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from mpsframe.config import ConfigError, load_config
+from mpsframe.config.loader import LineMap, explain_validation_error, format_location
+from mpsframe.config.models import Config
+from mpsframe.registry import RegistryError, load_plugin_file
+from mpsframe.sinks.base import Sink
+from mpsframe.sinks.registry import SINKS
+from mpsframe.stages.base import Stage
+from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
+
+
+@dataclass
+class Resolved:
+    """A validated scene with its stages and sinks instantiated."""
+
+    config: Config
+    stages: dict[str, Stage]
+    sinks: list[Sink]
+    source: Path | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The fully resolved config (defaults filled in), as plain data."""
+        data = self.config.model_dump(mode="json")
+        for kind, stage in self.stages.items():
+            data["numerics"]["stages"][kind] = {"type": stage.name, **stage.params.model_dump(mode="json")}
+        data["outputs"] = [{"type": s.name, **s.params.model_dump(mode="json", exclude_none=True)} for s in self.sinks]
+        return data
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.as_dict(), sort_keys=False)
+
+
+def load_plugins(cfg: Config, base_dir: Path, lines: LineMap, source: str) -> None:
+    for k, entry in enumerate(cfg.plugins):
+        path = Path(entry)
+        if not path.is_absolute():
+            path = base_dir / path
+        try:
+            load_plugin_file(path)
+        except RegistryError as exc:
+            raise ConfigError(f"invalid config: {format_location(('plugins', k), lines, source)}: {exc}.") from None
+
+
+def _instantiate(registry, choice, loc: tuple, lines: LineMap, source: str):
+    try:
+        impl = registry.get(choice.type)
+    except RegistryError as exc:
+        raise ConfigError(f"invalid config: {format_location(loc + ('type',), lines, source)}: {exc}.") from None
+    try:
+        params = impl.Params.model_validate(choice.params())
+    except ValidationError as err:
+        raise ConfigError(explain_validation_error(err, lines, source, prefix=loc)) from None
+    return impl(params)
+
+
+def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", base_dir: Path | None = None) -> Resolved:
+    """Load plugins, then instantiate every stage and sink of ``cfg``."""
+    lines = lines or {}
+    load_plugins(cfg, base_dir or Path.cwd(), lines, source)
+    stages = {
+        kind: _instantiate(REGISTRIES[kind], getattr(cfg.numerics.stages, kind), ("numerics", "stages", kind), lines, source)
+        for kind in STAGE_KINDS
+    }
+    sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source) for k, out in enumerate(cfg.outputs)]
+    return Resolved(cfg, stages, sinks)
+
+
+def resolve_file(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Resolved:
+    """Read, override and fully validate a scene file (both phases)."""
+    path = Path(path)
+    cfg, _, lines = load_config(path, overrides)
+    res = resolve(cfg, lines, path.name, path.resolve().parent)
+    res.source = path
+    return res

@@ -1,0 +1,136 @@
+"""Reading a scene file: YAML with line numbers, ``--set`` overrides, and one-paragraph
+errors that name the offending key (its YAML path) and, where known, its line."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Iterable
+
+import yaml
+from pydantic import ValidationError
+
+from mpsframe.config.models import Config
+
+
+class ConfigError(ValueError):
+    """A scene file or override is invalid; ``str()`` is the message for the user."""
+
+
+LineMap = dict[tuple, int]
+
+
+def _line_map(node: yaml.Node, path: tuple = (), out: LineMap | None = None) -> LineMap:
+    out = {} if out is None else out
+    out.setdefault(path, node.start_mark.line + 1)
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value
+            out[path + (key,)] = key_node.start_mark.line + 1
+            _line_map(value_node, path + (key,), out)
+    elif isinstance(node, yaml.SequenceNode):
+        for k, item in enumerate(node.value):
+            _line_map(item, path + (k,), out)
+    return out
+
+
+def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
+    """Parse ``path``; returns the data and a map from key paths to line numbers."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"config file {path} does not exist.") from None
+    except OSError as exc:
+        raise ConfigError(f"config file {path} cannot be read: {exc.strerror}.") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError(f"{path}: malformed YAML{where}: {problem}.") from None
+    if data is None:
+        raise ConfigError(f"{path} is empty; a scene file needs scene, numerics and run sections.")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: the top level must be a mapping (scene:, physics:, numerics:, run:, outputs:), not a {type(data).__name__}.")
+    return data, (_line_map(node) if node is not None else {})
+
+
+def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """Apply ``a.b.c=value`` overrides in place; ``value`` is parsed as YAML, list items
+    are addressed by index (``outputs.0.every_s=0.1``)."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set '{item}' must look like key.path=value (e.g. numerics.l0=0.05).")
+        key, raw = item.split("=", 1)
+        parts = [p for p in key.strip().split(".")]
+        if not all(parts):
+            raise ConfigError(f"--set '{item}': the key path '{key}' has an empty part.")
+        try:
+            value = yaml.safe_load(raw) if raw.strip() else None
+        except yaml.YAMLError:
+            raise ConfigError(f"--set '{item}': the value '{raw}' is not valid YAML.") from None
+        node: Any = data
+        for k, part in enumerate(parts):
+            last = k == len(parts) - 1
+            if isinstance(node, list):
+                try:
+                    idx = int(part)
+                    node[idx]
+                except (ValueError, IndexError):
+                    raise ConfigError(f"--set '{item}': '{'.'.join(parts[:k])}' is a list; '{part}' is not an index in it.") from None
+                if last:
+                    node[idx] = value
+                else:
+                    node = node[idx]
+            elif isinstance(node, dict):
+                if last:
+                    node[part] = value
+                else:
+                    node = node.setdefault(part, {})
+            else:
+                raise ConfigError(f"--set '{item}': '{'.'.join(parts[:k])}' is a value, not a section.")
+    return data
+
+
+def format_location(loc: tuple, lines: LineMap, source: str) -> str:
+    """'numerics.solver.rtol (config.yaml, line 12)' for a pydantic error location."""
+    clean = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in {"function-after", "function-before"})))
+    dotted = ".".join(str(p) for p in clean) or "(top level)"
+    line = None
+    for k in range(len(clean), -1, -1):
+        if clean[:k] in lines:
+            line = lines[clean[:k]]
+            break
+    return f"{dotted} ({source}, line {line})" if line else f"{dotted} ({source})"
+
+
+def explain_validation_error(err: ValidationError, lines: LineMap, source: str, prefix: tuple = ()) -> str:
+    parts = []
+    for e in err.errors()[:5]:
+        loc = prefix + tuple(e["loc"])
+        msg = e["msg"]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key (check its spelling; `mpsframe schema` lists the valid keys)"
+        elif e["type"] == "missing":
+            msg = "required key is missing"
+        elif msg.startswith("Value error, "):
+            msg = msg[len("Value error, "):]
+        parts.append(f"{format_location(loc, lines, source)}: {msg}")
+    more = len(err.errors()) - 5
+    tail = f" (and {more} more)" if more > 0 else ""
+    return "invalid config: " + "; ".join(parts) + tail + "."
+
+
+def load_config(path: Path, overrides: Iterable[str] = ()) -> tuple[Config, dict[str, Any], LineMap]:
+    """Read, override and validate a scene file (phase 1; stages are checked later).
+
+    Returns the model, the raw data after overrides, and the line map.
+    """
+    data, lines = read_yaml(Path(path))
+    apply_overrides(data, list(overrides))
+    try:
+        cfg = Config.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(explain_validation_error(err, lines, Path(path).name)) from None
+    return cfg, data, lines

@@ -1,0 +1,287 @@
+"""Pydantic models of a scene file: scene, physics, numerics, run, outputs.
+
+Pure data: strict (unknown keys are errors), SI units, physically meaningless values
+refused.  Stage and sink choices are validated here only as ``{type: name, ...}``; the
+chosen implementation's own ``Params`` are checked in a second phase by the assembly,
+which knows the registries.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from mpsframe.config.report import ReportConfig
+
+Vector = list[float]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# -- geometry ------------------------------------------------------------------------------
+class MinMax(Strict):
+    """An axis-aligned box [min, max] (m)."""
+
+    min: Vector
+    max: Vector
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if len(self.min) != len(self.max):
+            raise ValueError("min and max need the same number of coordinates")
+        if any(a >= b for a, b in zip(self.min, self.max)):
+            raise ValueError(f"min {self.min} must be below max {self.max} in every coordinate")
+        return self
+
+
+class BoxSolid(MinMax):
+    """Solid axis-aligned box [min, max] (m)."""
+
+    type: Literal["box"]
+
+
+class TankSolid(MinMax):
+    """Walls around the open-topped interior [min, max] (m): the solid is everything
+    outside the interior extended upwards, so only the bottom and sides are walls."""
+
+    type: Literal["tank"]
+
+
+class BedProfileSolid(Strict):
+    """2D bed: the solid lies below the polyline ``points`` [[x, z], ...] (m), x increasing;
+    beyond its ends the profile continues flat."""
+
+    type: Literal["bed_profile"]
+    points: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(min_length=2)
+
+    @field_validator("points")
+    @classmethod
+    def _increasing(cls, pts):
+        xs = [p[0] for p in pts]
+        if any(b <= a for a, b in zip(xs, xs[1:])):
+            raise ValueError("bed profile x coordinates must increase strictly")
+        return pts
+
+
+class ExtrusionSolid(Strict):
+    """3D prism: the plane polygon ``polygon`` [[a, b], ...] (m) extruded along ``axis``
+    over ``range`` [lo, hi] (m).  The polygon's coordinates are the two other axes in
+    order (axis z: (x, y); axis y: (x, z); axis x: (y, z))."""
+
+    type: Literal["extrusion"]
+    polygon: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(min_length=3)
+    axis: Literal["x", "y", "z"] = "z"
+    range: Annotated[list[float], Field(min_length=2, max_length=2)]
+
+    @field_validator("range")
+    @classmethod
+    def _range(cls, r):
+        if r[0] >= r[1]:
+            raise ValueError(f"range {r} must be [lo, hi] with lo < hi")
+        return r
+
+
+class UnionSolid(Strict):
+    type: Literal["union"]
+    parts: list["Solid"] = Field(min_length=1)
+
+
+class DifferenceSolid(Strict):
+    """``base`` minus every solid of ``subtract``."""
+
+    type: Literal["difference"]
+    base: "Solid"
+    subtract: list["Solid"] = Field(min_length=1)
+
+
+Solid = Annotated[
+    Union[BoxSolid, TankSolid, BedProfileSolid, ExtrusionSolid, UnionSolid, DifferenceSolid],
+    Field(discriminator="type"),
+]
+UnionSolid.model_rebuild()
+DifferenceSolid.model_rebuild()
+
+
+class FluidBox(MinMax):
+    """Fluid filling the box [min, max] (m) on the lattice, minus any solid; optional
+    initial velocity (m/s)."""
+
+    type: Literal["box"] = "box"
+    velocity: Vector | None = None
+
+
+class Gauge(Strict):
+    """Water-depth gauge at a plan position (m): [x] in 2D, [x, y] in 3D."""
+
+    name: str = Field(min_length=1)
+    position: Vector
+    reference: str | None = Field(None, description="measured series, 'dataset:series'")
+    bed: float | None = Field(None, description="local bed elevation, m (for reports)")
+
+
+class Domain(MinMax):
+    """Box (m) that holds every particle; a fluid particle leaving it stops the run.
+    Lattice points (fluid, wall, dummy) are generated inside it only."""
+
+
+class Scene(Strict):
+    name: str = Field("scene", min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")
+    dimension: Literal[2, 3]
+    domain: Domain
+    fluid: list[FluidBox] = Field(min_length=1)
+    solids: list[Solid] = Field(default_factory=list)
+    gauges: list[Gauge] = Field(default_factory=list)
+    gauge_window: float = Field(2.0, gt=0, description="half-width of the gauge window, in l0")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        d = self.dimension
+
+        def need(vec, what, n=d):
+            if vec is not None and len(vec) != n:
+                raise ValueError(f"{what} has {len(vec)} coordinates; a {d}D scene needs {n}")
+
+        need(self.domain.min, "domain.min")
+        need(self.domain.max, "domain.max")
+        for k, f in enumerate(self.fluid):
+            need(f.min, f"fluid[{k}].min")
+            need(f.max, f"fluid[{k}].max")
+            need(f.velocity, f"fluid[{k}].velocity")
+        for k, s in enumerate(self.solids):
+            _check_solid_dimension(s, d, f"solids[{k}]")
+        names = [g.name for g in self.gauges]
+        if len(set(names)) != len(names):
+            raise ValueError(f"gauge names must be unique, got {names}")
+        for g in self.gauges:
+            need(g.position, f"gauge '{g.name}' position", d - 1)
+            for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, g.position)):
+                if not lo <= v <= hi:
+                    raise ValueError(
+                        f"gauge '{g.name}' at {g.position} lies outside the domain "
+                        f"({'xyz'[c]} must be within [{lo}, {hi}])"
+                    )
+        return self
+
+
+def _check_solid_dimension(s, d: int, where: str) -> None:
+    if isinstance(s, (BoxSolid, TankSolid)):
+        if len(s.min) != d:
+            raise ValueError(f"{where} ({s.type}) has {len(s.min)} coordinates; a {d}D scene needs {d}")
+    elif isinstance(s, BedProfileSolid) and d != 2:
+        raise ValueError(f"{where}: bed_profile is a 2D solid; use an extrusion in 3D")
+    elif isinstance(s, ExtrusionSolid) and d != 3:
+        raise ValueError(f"{where}: extrusion is a 3D solid; use bed_profile or box in 2D")
+    elif isinstance(s, UnionSolid):
+        for k, p in enumerate(s.parts):
+            _check_solid_dimension(p, d, f"{where}.parts[{k}]")
+    elif isinstance(s, DifferenceSolid):
+        _check_solid_dimension(s.base, d, f"{where}.base")
+        for k, p in enumerate(s.subtract):
+            _check_solid_dimension(p, d, f"{where}.subtract[{k}]")
+
+
+# -- physics and numerics ------------------------------------------------------------------
+class Physics(Strict):
+    rho: float = Field(1000.0, gt=0, description="density, kg/m^3")
+    nu: float = Field(1.01e-6, ge=0, description="kinematic viscosity, m^2/s")
+    gravity: Vector | None = Field(None, description="m/s^2; default (0, -9.8) in 2D, (0, 0, -9.8) in 3D")
+
+
+class StageChoice(BaseModel):
+    """``{type: name, <the stage's own parameters>}``; parameters are validated against
+    the chosen stage in the second phase."""
+
+    model_config = ConfigDict(extra="allow")
+    type: str
+
+    def params(self) -> dict[str, Any]:
+        return dict(self.model_extra or {})
+
+
+def _choice(name: str):
+    return Field(default_factory=lambda: StageChoice(type=name))
+
+
+class Stages(Strict):
+    kernel: StageChoice = _choice("singularity_free")
+    free_surface: StageChoice = _choice("asymmetry")
+    ppe_source: StageChoice = _choice("mixed")
+    gradient: StageChoice = _choice("conservative")
+    solver: StageChoice = _choice("cg")
+    collision: StageChoice = _choice("none")
+
+
+class Numerics(Strict):
+    l0: float = Field(gt=0, description="initial particle spacing, m")
+    dt: float = Field(gt=0, description="time step (the largest one when courant is set), s")
+    courant: float | None = Field(None, gt=0, le=1, description="limit max|v| dt / l0; None = fixed dt")
+    re_number_density: float = Field(2.1, gt=1, description="influence radius of n (eq. 5) and free surface, in l0")
+    re_gradient: float = Field(2.1, gt=1, description="influence radius of the gradient (eq. 4) and divergence, in l0")
+    re_laplacian: float | None = Field(None, gt=1, description="influence radius of the Laplacian (eq. 6), in l0; default 4.0 in 2D, 3.1 in 3D")
+    wall_layers: int | None = Field(None, ge=1, description="wall particle layers in the PPE; default floor(re_gradient)")
+    dummy_layers: int | None = Field(None, ge=0, description="outer layers for number density only; default floor(re_number_density)")
+    compressibility: float = Field(1e-9, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
+    clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")
+    stages: Stages = Field(default_factory=Stages)
+
+    @model_validator(mode="after")
+    def _radii(self):
+        for key in ("re_number_density", "re_gradient", "re_laplacian"):
+            v = getattr(self, key)
+            if v is not None and v < 1.0:
+                raise ValueError(f"{key} = {v} is below l0; an influence radius must reach the nearest neighbours")
+        return self
+
+
+class Run(Strict):
+    end_time: float = Field(gt=0, description="simulated end time, s")
+    start_time: float = Field(0.0, ge=0, description="simulated start time, s")
+    gauge_interval: float = Field(0.01, gt=0, description="gauge sampling interval of simulated time, s")
+    max_steps: int | None = Field(None, gt=0, description="stop after this many steps")
+    progress: bool = Field(True, description="show a progress bar")
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.end_time <= self.start_time:
+            raise ValueError(f"end_time ({self.end_time}) must be after start_time ({self.start_time})")
+        return self
+
+
+class OutputChoice(BaseModel):
+    """``{type: sink-name, every_s: ..., <the sink's own parameters>}``."""
+
+    model_config = ConfigDict(extra="allow")
+    type: str
+
+    def params(self) -> dict[str, Any]:
+        return dict(self.model_extra or {})
+
+
+class Config(Strict):
+    """A whole scene file."""
+
+    scene: Scene
+    physics: Physics = Field(default_factory=Physics)
+    numerics: Numerics
+    run: Run
+    outputs: list[OutputChoice] = Field(default_factory=list)
+    plugins: list[str] = Field(default_factory=list, description="Python files that register stages or sinks; relative to the config file")
+    report: ReportConfig = Field(default_factory=ReportConfig)
+
+    @model_validator(mode="after")
+    def _defaults_by_dimension(self):
+        d = self.scene.dimension
+        if self.physics.gravity is None:
+            self.physics.gravity = [0.0] * (d - 1) + [-9.8]
+        elif len(self.physics.gravity) != d:
+            raise ValueError(f"physics.gravity has {len(self.physics.gravity)} components; a {d}D scene needs {d}")
+        n = self.numerics
+        if n.re_laplacian is None:
+            n.re_laplacian = 4.0 if d == 2 else 3.1
+        if n.wall_layers is None:
+            n.wall_layers = max(1, int(n.re_gradient + 1e-9))
+        if n.dummy_layers is None:
+            n.dummy_layers = int(n.re_number_density + 1e-9)
+        return self

@@ -1,0 +1,84 @@
+"""The ``report:`` section of a run config: what ``mpsframe report`` draws and measures.
+
+Pure data (pydantic only).  Lengths in m, times in s.  ``None`` means "choose from the run"
+(the default of each field says how).
+"""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+PlanPoint = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class SpeedMapConfig(BaseModel):
+    """Plan view of the speed of the topmost fluid particles (3D runs)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    time: float | None = Field(None, ge=0.0, description="snapshot time, s; None = last snapshot")
+    region: list[PlanPoint] | None = Field(
+        None, description="[[xmin, ymin], [xmax, ymax]] plan window, m; None = all particles"
+    )
+    cell_m: float | None = Field(None, gt=0.0, description="plan grid cell, m; None = 2 l0")
+    top_layer_m: float | None = Field(
+        None, gt=0.0, description="particles within this of a cell's highest fluid particle count as surface, m; None = 1.5 l0"
+    )
+
+    @field_validator("region")
+    @classmethod
+    def _region_ordered(cls, v):
+        if v is None:
+            return v
+        if len(v) != 2 or not (v[0][0] < v[1][0] and v[0][1] < v[1][1]):
+            raise ValueError("region must be [[xmin, ymin], [xmax, ymax]] with xmin < xmax, ymin < ymax")
+        return v
+
+
+class ReportConfig(BaseModel):
+    """Figures and gauge metrics of ``mpsframe report`` (see mpsframe/report/)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    profile_times: list[Annotated[float, Field(ge=0.0)]] | None = Field(
+        None, description="snapshot times for free-surface (2D) / centre-line (3D) figures, s; None = 4 spread over the record"
+    )
+    centreline: list[PlanPoint] | None = Field(
+        None, description="plan polyline [[x, y], ...] for the 3D centre-line water level, m; None = no profile"
+    )
+    centreline_radius_m: float | None = Field(
+        None, gt=0.0, description="plan radius of the particle sample around each station, m; None = 2 l0"
+    )
+    centreline_spacing_m: float | None = Field(
+        None, gt=0.0, description="station spacing along the polyline, m; None = l0"
+    )
+    level_estimator: Literal["volume", "quantile"] = Field(
+        "volume",
+        description="depth from particle volume per plan area (hat-weighted, robust to splashes) or a high quantile of fluid z",
+    )
+    level_quantile: float = Field(0.95, gt=0.0, le=1.0, description="quantile of fluid z for level_estimator=quantile")
+    speed_map: SpeedMapConfig | None = Field(
+        None, description="3D surface-speed map; None = last snapshot, whole plan"
+    )
+    gauge_threshold_m: float = Field(
+        0.01, gt=0.0, description="arrival = first time |h - h(0)| exceeds this, m"
+    )
+    arrival_persist_s: float = Field(
+        0.0, ge=0.0, description="the exceedance must last this long to count as arrival, s (filters one-sample spikes)"
+    )
+    initial_window_s: float = Field(
+        0.5, ge=0.0,
+        description="a record starting within this of t = 0 gives its own h(0); a later-starting record uses the simulated h(0), s",
+    )
+    arrival_tolerance_s: float = Field(0.3, ge=0.0, description="|arrival error| at or below this is flagged ok, s")
+    drop_leading_zeros: bool = Field(
+        True, description="drop leading zeros of references whose zeros mean 'not recorded' (isolated-building case)"
+    )
+    dpi: int = Field(120, ge=30, le=600, description="PNG resolution, dots per inch")
+
+    @model_validator(mode="after")
+    def _centreline_long_enough(self):
+        if self.centreline is not None and len(self.centreline) < 2:
+            raise ValueError("centreline needs at least two [x, y] points")
+        return self

@@ -1,0 +1,40 @@
+"""Pairwise particle collision: keeps approaching particles from clustering.
+
+For a fluid particle i and a neighbour j closer than ``distance`` (m) and approaching,
+the relative normal velocity is reduced by ``(1 + e)`` with restitution ``e``, mass
+shared equally (a wall neighbour counts as infinitely heavy) — Koshizuka et al.'s
+collision model of MPS.  Velocity changes are accumulated and applied together.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from mpsframe.core.fields import FLUID
+from mpsframe.core.operators import distance2
+
+
+@njit(cache=True, parallel=True)
+def collision_velocity_change(x, v, ptype, nbr_start, nbr_index, distance, restitution, out):
+    dim = x.shape[1]
+    d2 = distance * distance
+    for i in prange(x.shape[0]):
+        for d in range(dim):
+            out[i, d] = 0.0
+        if ptype[i] != FLUID:
+            continue
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            r2 = distance2(x, i, j)
+            if r2 >= d2 or r2 == 0.0:
+                continue
+            r = math.sqrt(r2)
+            vn = 0.0
+            for d in range(dim):
+                vn += (v[j, d] - v[i, d]) * (x[j, d] - x[i, d]) / r
+            if vn >= 0.0:
+                continue
+            share = 0.5 if ptype[j] == FLUID else 1.0
+            for d in range(dim):
+                out[i, d] += share * (1.0 + restitution) * vn * (x[j, d] - x[i, d]) / r

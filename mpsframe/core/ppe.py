@@ -1,0 +1,107 @@
+"""Assembly of the pressure Poisson equation as a CSR matrix — SPEC eq. (6), (10), (13).
+
+Unknowns are the fluid and wall particles that are not on the free surface (P = 0
+there, a Dirichlet condition).  Dummy particles carry no unknown and are left out of
+the Laplacian sum (a zero-normal-gradient approximation beyond the wall layers).
+The system is written as the SPD matrix
+
+    M_ii = c * sum_j W_ij + q,   M_ij = -c * W_ij,   rhs_i = -s_i
+
+for ``lap P - q P = s`` with ``c = 2D/(n0 lambda)`` (eq. 6) and ``q = rho*alpha/dt^2``
+the quasi-compressibility that keeps M well posed for a fluid cluster without any
+surface particle.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from mpsframe.core.fields import DUMMY
+from mpsframe.core.operators import distance2
+
+
+@njit(cache=True)
+def number_unknowns(ptype, surface, row_of):
+    """row_of[i] = row of particle i in the PPE, or -1; returns (n_rows, particle_of_row)."""
+    n = ptype.shape[0]
+    rows = 0
+    for i in range(n):
+        if ptype[i] != DUMMY and not surface[i]:
+            row_of[i] = rows
+            rows += 1
+        else:
+            row_of[i] = -1
+    particle_of_row = np.empty(rows, dtype=np.int64)
+    for i in range(n):
+        if row_of[i] >= 0:
+            particle_of_row[row_of[i]] = i
+    return rows, particle_of_row
+
+
+@njit(cache=True, parallel=True)
+def assemble_ppe(x, ptype, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source):
+    """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
+    rows = particle_of_row.shape[0]
+    re2 = re * re
+    counts = np.zeros(rows + 1, dtype=np.int64)
+    for r in prange(rows):
+        i = particle_of_row[r]
+        c = 1
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            if row_of[j] >= 0 and distance2(x, i, j) < re2:
+                c += 1
+        counts[r + 1] = c
+    for r in range(rows):
+        counts[r + 1] += counts[r]
+    nnz = counts[rows]
+    indices = np.empty(nnz, dtype=np.int32)
+    data = np.empty(nnz, dtype=np.float64)
+    rhs = np.empty(rows, dtype=np.float64)
+    for r in prange(rows):
+        i = particle_of_row[r]
+        pos = counts[r] + 1
+        diag = diag_extra
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            if ptype[j] == DUMMY:
+                continue
+            r2 = distance2(x, i, j)
+            if r2 < re2:
+                w = coef * weight(math.sqrt(r2), re)
+                diag += w
+                if row_of[j] >= 0:
+                    indices[pos] = row_of[j]
+                    data[pos] = -w
+                    pos += 1
+        indices[counts[r]] = r
+        data[counts[r]] = diag
+        rhs[r] = -source[i]
+    return counts, indices, data, rhs
+
+
+@njit(cache=True, parallel=True)
+def scatter_pressure(solution, row_of, clamp_negative, p):
+    """p_i = solution[row_of[i]] for PPE rows, 0 elsewhere (surface, dummy).
+
+    ``clamp_negative`` sets negative pressures to 0, the usual MPS choice that keeps
+    the tensile instability of particle methods out of free-surface flows.
+    """
+    for i in prange(p.shape[0]):
+        r = row_of[i]
+        if r >= 0:
+            val = solution[r]
+            if clamp_negative and val < 0.0:
+                val = 0.0
+            p[i] = val
+        else:
+            p[i] = 0.0
+
+
+@njit(cache=True)
+def gather_pressure(p, particle_of_row, out):
+    """Initial guess for the solver: last step's pressure of each row's particle."""
+    for r in range(particle_of_row.shape[0]):
+        out[r] = p[particle_of_row[r]]

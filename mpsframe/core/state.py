@@ -1,0 +1,57 @@
+"""Particle state as structure-of-arrays, plus the neighbour list of a step."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mpsframe.core.fields import FIELDS, allocate
+
+
+@dataclass
+class ParticleState:
+    """Arrays keyed by field name (see :mod:`mpsframe.core.fields`).
+
+    ``x``, ``v``, ``p`` and ``type`` always exist; the others are allocated by
+    :meth:`ensure` only when an assembled phase needs them.
+    """
+
+    dim: int
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @classmethod
+    def from_arrays(cls, x: np.ndarray, ptype: np.ndarray, v: np.ndarray | None = None) -> "ParticleState":
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        n, dim = x.shape
+        st = cls(dim)
+        st.arrays["x"] = x
+        st.arrays["type"] = np.ascontiguousarray(ptype, dtype=np.int8)
+        st.arrays["v"] = np.zeros((n, dim)) if v is None else np.ascontiguousarray(v, dtype=np.float64)
+        st.arrays["p"] = np.zeros(n)
+        return st
+
+    @property
+    def n(self) -> int:
+        return self.arrays["x"].shape[0]
+
+    def ensure(self, names) -> None:
+        for name in names:
+            if name not in FIELDS:
+                raise KeyError(f"unknown field '{name}'; known: {sorted(FIELDS)}")
+            if name not in self.arrays:
+                self.arrays[name] = allocate(name, self.n, self.dim)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.arrays
+
+
+@dataclass
+class NeighbourList:
+    """CSR candidate pairs: neighbours of i are ``index[start[i]:start[i+1]]``."""
+
+    start: np.ndarray
+    index: np.ndarray
+    radius: float

@@ -1,0 +1,1 @@
+"""Solid primitives as signed distance functions, and the particle lattice they cut."""

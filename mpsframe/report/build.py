@@ -1,0 +1,263 @@
+"""``make_report``: figures (PNG) and gauge metrics (CSV, markdown) of one run directory.
+
+Reads only the run directory and the packaged reference data (mpsframe/data).  A partial
+record (stopped, failed, killed, or short of end_time) is reported as far as it goes and
+is tagged PARTIAL in the printed log, every figure title and metrics.md.
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from mpsframe import references
+from mpsframe.config.report import SpeedMapConfig
+from mpsframe.report import estimators, figures
+from mpsframe.report.metrics import GaugeMetrics, compare_gauge, metrics_markdown, write_metrics_csv
+from mpsframe.report.rundir import RunDir, SnapshotEntry, open_run_dir
+
+
+@dataclass
+class ReportResult:
+    """What ``make_report`` wrote and found."""
+
+    out_dir: Path
+    partial: bool
+    files: list[Path] = field(default_factory=list)
+    metrics: list[GaugeMetrics] = field(default_factory=list)
+    messages: list[str] = field(default_factory=list)
+
+
+class _Report:
+    """Accumulates files, captions, citations and log lines while the report is built."""
+
+    def __init__(self, run: RunDir, out: Path, log: Callable[[str], None]):
+        self.run, self.out, self._log = run, out, log
+        self.result = ReportResult(out_dir=out, partial=run.status.partial)
+        self.captions: list[tuple[str, str]] = []
+        self.datasets: list[str] = []
+        st = run.status
+        tag = f" [PARTIAL: t = {st.t_reached:.2f} s of {st.end_time:.2f} s]" if st.partial and \
+            st.t_reached is not None and st.end_time is not None else (" [PARTIAL record]" if st.partial else "")
+        self.title = f"{run.name} ({run.dimension}D){tag}"
+
+    def log(self, msg: str) -> None:
+        self.result.messages.append(msg)
+        self._log(msg)
+
+    def wrote(self, path: Path, caption: str | None = None) -> None:
+        self.result.files.append(path)
+        if caption and path.suffix == ".png":
+            self.captions.append((path.name, caption))
+        self.log(f"wrote {path}")
+
+    def cite(self, dataset: str) -> int:
+        if dataset not in self.datasets:
+            self.datasets.append(dataset)
+        return self.datasets.index(dataset) + 1
+
+
+def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
+                log: Callable[[str], None] = print) -> ReportResult:
+    """Write the report of ``run_dir`` into ``out_dir`` (default RUN_DIR/report/)."""
+    run = open_run_dir(run_dir)
+    out = Path(out_dir) if out_dir is not None else run.path / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    rep = _Report(run, out, log)
+    rep.log(("PARTIAL record (the report covers only the simulated part): " if run.status.partial
+             else "Complete record: ") + run.status.note)
+    for n in run.notes:
+        rep.log(f"note: {n}")
+    _gauge_part(rep)
+    if run.snapshots and run.dimension == 2:
+        _free_surface_part(rep)
+    elif run.snapshots:
+        l0 = run.l0 or _estimate_l0(rep)
+        _centreline_part(rep, l0)
+        _speed_map_part(rep, l0)
+    _write_markdown(rep)
+    return rep.result
+
+
+# -- gauges ------------------------------------------------------------------------------
+
+def _gauge_part(rep: _Report) -> None:
+    run, cfg = rep.run, rep.run.report
+    if run.gauge_t is None or not run.gauge_h:
+        rep.log("note: no gauge samples; no gauge figure, metrics.csv has no rows.")
+        write_metrics_csv([], rep.out / "metrics.csv")
+        rep.wrote(rep.out / "metrics.csv")
+        return
+    specs = {str(g.get("name")): g for g in run.gauge_specs if isinstance(g, dict)}
+    for missing in sorted(set(specs) - set(run.gauge_h)):
+        rep.log(f"note: gauge {missing!r} is in the config but not in gauges.csv.")
+    series: list[figures.GaugeSeries] = []
+    for name, h in run.gauge_h.items():
+        spec = specs.get(name, {})
+        ref = spec.get("reference")
+        t_meas = h_meas = info = None
+        if ref:
+            try:
+                info = references.gauge_reference_info(ref)
+                drop = cfg.drop_leading_zeros and info.leading_zeros_not_recorded
+                t_meas, h_meas = references.load_gauge_reference(ref, drop_leading_zeros=drop)
+            except ValueError as exc:
+                rep.log(f"note: gauge {name!r}: {exc}; compared with nothing.")
+                info = None
+        m = compare_gauge(name, run.gauge_t, h, t_meas, h_meas, reference=info.spec if info else None,
+                          threshold=cfg.gauge_threshold_m, persist_s=cfg.arrival_persist_s,
+                          initial_window_s=cfg.initial_window_s, arrival_tolerance_s=cfg.arrival_tolerance_s)
+        rep.result.metrics.append(m)
+        label = None
+        if info is not None:
+            label = f"{info.label} [{rep.cite(info.dataset)}]"
+        keep = np.isfinite(h)
+        series.append(figures.GaugeSeries(
+            name=name, t_sim=run.gauge_t[keep], h_sim=h[keep], metrics=m, t_meas=t_meas, h_meas=h_meas,
+            meas_label=label, meas_nature=info.nature if info else None, where=_where(spec)))
+    path = rep.out / "gauges.png"
+    figures.plot_gauges(path, series, rep.title, [references.citation(d) for d in rep.datasets],
+                        run.status.t_reached, run.status.end_time, run.status.partial, cfg.dpi)
+    cites = "; ".join(f"[{i + 1}] {references.short_citation(d)}" for i, d in enumerate(rep.datasets))
+    rep.wrote(path, "Water depth h(t) above the local bed at each gauge, this run against the "
+                    "measured series" + (f" ({cites})" if cites else " (no reference configured)") +
+                    "; dotted lines mark the arrival times.")
+    write_metrics_csv(rep.result.metrics, rep.out / "metrics.csv")
+    rep.wrote(rep.out / "metrics.csv")
+
+
+def _where(spec: dict) -> str:
+    """'x = 19.5 m, bed 0.4 m' / 'x = 2.65 m, y = 1.15 m' from a gauge's config entry."""
+    pos, bed = spec.get("position"), spec.get("bed")
+    parts = []
+    if isinstance(pos, (list, tuple)):
+        parts += [f"{axis} = {float(p):g} m" for axis, p in zip("xy", pos)]
+    if bed is not None:
+        parts.append(f"bed {float(bed):g} m")
+    return ", ".join(parts)
+
+
+# -- snapshots ---------------------------------------------------------------------------
+
+def _pick(rep: _Report, times: list[float] | None, what: str) -> list[tuple[str, SnapshotEntry]]:
+    """Nearest snapshot to each requested time (default: 4 spread over the record), labelled."""
+    snaps = rep.run.snapshots
+    if not times:
+        idx = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
+        times = [snaps[i].t for i in idx]
+    picked = []
+    for t_req in times:
+        e = rep.run.nearest_snapshot(t_req)
+        t_end = rep.run.status.t_reached
+        beyond = t_end is not None and t_req > t_end + 1e-9
+        if abs(e.t - t_req) <= 1e-6 * max(1.0, abs(t_req)):
+            label = f"t = {e.t:.2f} s"
+        else:
+            label = f"t = {e.t:.2f} s (nearest snapshot to requested {t_req:g} s" + \
+                (", beyond the end of the record)" if beyond else ")")
+        rep.log(f"{what}: requested t = {t_req:g} s -> snapshot t = {e.t:.4f} s (step {e.step}, {e.path.name})"
+                + (" [requested time is beyond the end of the record]" if beyond else ""))
+        picked.append((label, e))
+    return picked
+
+
+def _estimate_l0(rep: _Report) -> float:
+    snap = rep.run.load_snapshot(rep.run.snapshots[0])
+    l0 = estimators.estimate_l0(snap["x"], snap["type"])
+    rep.log(f"note: numerics.l0 missing from the config; using l0 = {l0:.4g} m "
+            "(median nearest-neighbour spacing of the first snapshot).")
+    return l0
+
+
+def _free_surface_part(rep: _Report) -> None:
+    run = rep.run
+    picked = _pick(rep, run.report.profile_times, "free surface")
+    panels = [(label, run.load_snapshot(e)) for label, e in picked]
+    gauges = [(str(g.get("name")), float(g["position"][0])) for g in run.gauge_specs
+              if isinstance(g, dict) and g.get("position")]
+    path = rep.out / "free_surface.png"
+    figures.plot_free_surface_2d(path, panels, rep.title, gauges, run.report.dpi)
+    rep.wrote(path, "Particles along the channel at the snapshot times (fluid blue, free-surface "
+                    "particles red, walls grey; dashed: gauges) — cf. the paper's free-surface figures.")
+
+
+def _centreline_part(rep: _Report, l0: float) -> None:
+    run, cfg = rep.run, rep.run.report
+    if cfg.centreline is None:
+        rep.log("note: report.centreline not set; no centre-line water-level profile.")
+        return
+    radius = cfg.centreline_radius_m or 2.0 * l0
+    spacing = cfg.centreline_spacing_m or l0
+    profiles, rows = [], []
+    for label, e in _pick(rep, cfg.profile_times, "centre line"):
+        snap = run.load_snapshot(e)
+        prof = estimators.centreline_profile(snap["x"], snap["type"], cfg.centreline, l0, radius, spacing,
+                                             cfg.level_estimator, cfg.level_quantile)
+        profiles.append((label, prof))
+        for k in range(len(prof["s"])):
+            rows.append([label, e.t] + [prof[c][k] for c in ("s", "x", "y", "bed", "depth", "level", "n_fluid")])
+    path = rep.out / "centreline_profile.png"
+    figures.plot_centreline(path, profiles, rep.title, cfg.level_estimator, cfg.dpi)
+    rep.wrote(path, f"Water level along the centre line at the snapshot times ({cfg.level_estimator} "
+                    f"estimator, plan radius {radius:.3g} m, station spacing {spacing:.3g} m).")
+    csv_path = rep.out / "centreline_profile.csv"
+    with open(csv_path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time_label", "t_snapshot_s", "s_m", "x_m", "y_m", "bed_m", "depth_m", "level_m", "n_fluid"])
+        w.writerows(rows)
+    rep.wrote(csv_path)
+
+
+def _speed_map_part(rep: _Report, l0: float) -> None:
+    run, cfg = rep.run, rep.run.report
+    sm = cfg.speed_map or SpeedMapConfig()
+    t_req = sm.time if sm.time is not None else run.snapshots[-1].t
+    (label, e), = _pick(rep, [t_req], "speed map")
+    snap = run.load_snapshot(e)
+    x, typ = snap["x"], snap["type"]
+    region = sm.region or [[float(x[:, 0].min()), float(x[:, 1].min())], [float(x[:, 0].max()), float(x[:, 1].max())]]
+    xe, ye, grid = estimators.surface_speed_map(x, snap["v"], typ, region, sm.cell_m or 2.0 * l0,
+                                                sm.top_layer_m or 1.5 * l0)
+    gauges = [(str(g.get("name")), float(g["position"][0]), float(g["position"][1])) for g in run.gauge_specs
+              if isinstance(g, dict) and len(g.get("position") or []) >= 2]
+    path = rep.out / "speed_map.png"
+    figures.plot_speed_map(path, xe, ye, grid, label, rep.title, cfg.centreline, gauges, cfg.dpi)
+    rep.wrote(path, f"Plan view of the speed of the topmost fluid particles, {label}, "
+                    f"cells of {xe[1] - xe[0]:.3g} m (cf. the paper's surface-velocity figure).")
+
+
+# -- markdown ----------------------------------------------------------------------------
+
+def _write_markdown(rep: _Report) -> None:
+    run, cfg = rep.run, rep.run.report
+    st = run.status
+    lines = [f"# Report: {run.name} ({run.dimension}D)", "", f"Run directory: `{run.path}`", ""]
+    if st.partial:
+        lines += [f"> **PARTIAL record:** {st.note} Metrics and figures cover only the simulated part.", ""]
+    else:
+        lines += [f"Complete record: {st.note}", ""]
+    lines += [f"Notes: {n}" for n in run.notes] + ([""] if run.notes else [])
+    if rep.result.metrics:
+        lines += ["## Gauge metrics", "", metrics_markdown(rep.result.metrics),
+                  f"Arrival: first time |h − h(0)| > {cfg.gauge_threshold_m:g} m"
+                  + (f" for at least {cfg.arrival_persist_s:g} s" if cfg.arrival_persist_s else "")
+                  + f"; h(0) is a record's first sample if it starts by t = {cfg.initial_window_s:g} s, "
+                  "else the simulated h(0). Arrival ok: |error| ≤ "
+                  f"{cfg.arrival_tolerance_s:g} s. Peak: maximum depth over the overlap of both records. "
+                  "nRMS: RMS of (simulated − measured) at the measured times in the overlap, "
+                  "divided by the measured peak. Errors are simulated − measured.", ""]
+    if rep.captions:
+        lines += ["## Figures", ""] + [f"- `{name}` — {cap}" for name, cap in rep.captions] + [""]
+    if rep.datasets:
+        lines += ["## Measured data", ""]
+        lines += [f"[{i + 1}] {references.citation(d)}" + "  " for i, d in enumerate(rep.datasets)] + [""]
+        if any(d in references.LEADING_ZEROS_NOT_RECORDED for d in rep.datasets) and cfg.drop_leading_zeros:
+            lines += ["Leading zeros of the Soares-Frazão & Zech (2007) records (before the front; the "
+                      "bed held a 0.02 m layer) mean 'not recorded' and were dropped.", ""]
+    path = rep.out / "metrics.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    rep.wrote(path)
+

@@ -1,0 +1,220 @@
+"""Read-only access to a run directory written by ``mpsframe run``.
+
+Layout: ``config.resolved.yaml``, ``gauges.csv`` (``t_s,<gauge>...``, depth in m),
+``snapshots/index.csv`` (``step,t_s,file``) + ``snapshots/*.npz`` (t, step, x, v, p, type,
+surface), ``summary.json`` (status, t_reached, end_time...).  Everything except the config
+may be missing or cut short (a run that was stopped or killed); the record is then partial.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from pydantic import ValidationError
+
+from mpsframe.config.report import ReportConfig
+
+FLUID, WALL, DUMMY = 0, 1, 2  # particle type codes in snapshots
+
+
+class ReportError(Exception):
+    """The run directory cannot be reported; the message is one paragraph for the user."""
+
+
+@dataclass(frozen=True)
+class SnapshotEntry:
+    """One row of snapshots/index.csv: simulated time (s), step, npz path."""
+
+    t: float
+    step: int
+    path: Path
+
+
+@dataclass
+class RunStatus:
+    """Completion of the record; ``partial`` when stopped, failed, killed or short of end_time."""
+
+    status: str
+    t_reached: float | None
+    end_time: float | None
+    partial: bool
+    note: str  # one sentence for the user (without the PARTIAL/complete prefix)
+
+
+@dataclass
+class RunDir:
+    """A loaded run directory (config, gauges, snapshot index, status); snapshots load lazily."""
+
+    path: Path
+    config: dict[str, Any]
+    report: ReportConfig
+    dimension: int
+    name: str
+    gauge_specs: list[dict[str, Any]]
+    l0: float | None
+    gauge_t: np.ndarray | None
+    gauge_h: dict[str, np.ndarray]
+    snapshots: list[SnapshotEntry]
+    status: RunStatus
+    notes: list[str] = field(default_factory=list)
+
+    def load_snapshot(self, entry: SnapshotEntry) -> dict[str, np.ndarray]:
+        """Arrays of one snapshot (x, v, type, surface, t...)."""
+        try:
+            with np.load(entry.path) as z:
+                return {k: z[k] for k in z.files}
+        except Exception as exc:  # corrupt/truncated file of a killed run
+            raise ReportError(f"Snapshot {entry.path} cannot be read ({exc}).") from None
+
+    def nearest_snapshot(self, t: float) -> SnapshotEntry | None:
+        """The snapshot closest in time to ``t`` (s), or None without snapshots."""
+        if not self.snapshots:
+            return None
+        return min(self.snapshots, key=lambda e: (abs(e.t - t), e.t))
+
+
+def open_run_dir(path: str | Path) -> RunDir:
+    """Load a run directory; raise ReportError with a readable paragraph if it is not one."""
+    p = Path(path)
+    if not p.exists():
+        raise ReportError(f"Run directory '{p}' does not exist. Give the folder that "
+                          "`mpsframe run` wrote (it holds config.resolved.yaml).")
+    cfg_path = p / "config.resolved.yaml"
+    if not p.is_dir() or not cfg_path.is_file():
+        raise ReportError(
+            f"'{p}' is not a run directory: it has no config.resolved.yaml. A run directory is "
+            "the folder `mpsframe run` writes, holding config.resolved.yaml, gauges.csv, "
+            "snapshots/ and summary.json.")
+    config = _read_yaml(cfg_path)
+    scene = config.get("scene") or {}
+    try:
+        report = ReportConfig.model_validate(config.get("report") or {})
+    except ValidationError as exc:
+        msg = "; ".join(f"report.{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
+        raise ReportError(f"The report section of {cfg_path} is invalid: {msg}.") from None
+    notes: list[str] = []
+    gauge_t, gauge_h = _read_gauges(p / "gauges.csv", notes)
+    snaps = _read_snapshot_index(p / "snapshots", notes)
+    dim = scene.get("dimension")
+    if dim not in (2, 3):
+        dim = _infer_dimension(snaps)
+        notes.append(f"scene.dimension missing from the config; using {dim} (from the snapshots).")
+    l0 = (config.get("numerics") or {}).get("l0")
+    status = _read_status(p / "summary.json", config, gauge_t, snaps)
+    return RunDir(
+        path=p, config=config, report=report, dimension=int(dim), name=str(scene.get("name", p.name)),
+        gauge_specs=list(scene.get("gauges") or []), l0=float(l0) if l0 else None,
+        gauge_t=gauge_t, gauge_h=gauge_h, snapshots=snaps, status=status, notes=notes,
+    )
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ReportError(f"{path} cannot be read as YAML ({exc}).") from None
+    if not isinstance(data, dict):
+        raise ReportError(f"{path} does not hold a config mapping.")
+    return data
+
+
+def _read_gauges(path: Path, notes: list[str]) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
+    """gauges.csv -> (t, {name: h}); a cut-off last line (killed run) is skipped."""
+    if not path.is_file():
+        notes.append("no gauges.csv: gauge figures and metrics skipped.")
+        return None, {}
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    if not rows or not rows[0] or rows[0][0] != "t_s":
+        notes.append("gauges.csv has no 't_s,...' header: gauge figures and metrics skipped.")
+        return None, {}
+    names = rows[0][1:]
+    data = []
+    for r in rows[1:]:
+        if len(r) != len(rows[0]):
+            continue
+        try:
+            data.append([float(c) if c.strip() else math.nan for c in r])
+        except ValueError:
+            continue
+    arr = np.array(data, dtype=float).reshape(-1, len(rows[0]))
+    order = np.argsort(arr[:, 0], kind="stable")
+    arr = arr[order]
+    return arr[:, 0], {n: arr[:, j + 1] for j, n in enumerate(names)}
+
+
+def _read_snapshot_index(folder: Path, notes: list[str]) -> list[SnapshotEntry]:
+    """snapshots/index.csv rows whose file exists; falls back to scanning *.npz."""
+    if not folder.is_dir():
+        notes.append("no snapshots/ folder: snapshot figures skipped.")
+        return []
+    entries: list[SnapshotEntry] = []
+    index = folder / "index.csv"
+    if index.is_file():
+        with open(index, newline="", encoding="utf-8") as fh:
+            for row in csv.DictReader(fh):
+                try:
+                    e = SnapshotEntry(float(row["t_s"]), int(float(row["step"])), folder / row["file"])
+                except (KeyError, TypeError, ValueError):
+                    continue
+                if e.path.is_file():
+                    entries.append(e)
+    else:
+        notes.append("no snapshots/index.csv: times read from the .npz files.")
+        for f in sorted(folder.glob("*.npz")):
+            try:
+                with np.load(f) as z:
+                    entries.append(SnapshotEntry(float(z["t"]), int(z["step"]), f))
+            except Exception:
+                continue
+    return sorted(entries, key=lambda e: e.t)
+
+
+def _infer_dimension(snaps: list[SnapshotEntry]) -> int:
+    for e in snaps:
+        try:
+            with np.load(e.path) as z:
+                return int(z["x"].shape[1])
+        except Exception:
+            continue
+    return 2
+
+
+def _read_status(path: Path, config: dict, gauge_t, snaps) -> RunStatus:
+    end_cfg = (config.get("run") or {}).get("end_time")
+    summary = None
+    if path.is_file():
+        try:
+            summary = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            summary = None
+    last = [float(gauge_t[-1])] if gauge_t is not None and len(gauge_t) else []
+    last += [snaps[-1].t] if snaps else []
+    t_last = max(last) if last else None
+    if not isinstance(summary, dict):
+        end = float(end_cfg) if end_cfg is not None else None
+        return RunStatus("unknown", t_last, end, True,
+                         "summary.json is missing or unreadable (the run was probably killed); "
+                         f"the record ends at t = {_fmt(t_last)} s of end_time {_fmt(end)} s.")
+    status = str(summary.get("status", "unknown"))
+    t_reached = summary.get("t_reached", t_last)
+    end = summary.get("end_time", end_cfg)
+    t_reached = float(t_reached) if t_reached is not None else None
+    end = float(end) if end is not None else None
+    short = (t_reached is not None and end is not None and t_reached < end - (1e-6 * abs(end) + 1e-9))
+    partial = status != "completed" or short
+    if partial:
+        note = f"status '{status}', simulated to t = {_fmt(t_reached)} s of end_time {_fmt(end)} s."
+    else:
+        note = f"status '{status}', simulated to t = {_fmt(t_reached)} s."
+    return RunStatus(status, t_reached, end, partial, note)
+
+
+def _fmt(v: float | None) -> str:
+    return "?" if v is None else f"{v:.3f}"

@@ -1,0 +1,258 @@
+"""The sink interface: what the solver hands to outputs, and when.
+
+A sink declares the fields it wants and a schedule; the solver builds a read-only
+:class:`Frame` only when some sink is due (DESIGN §5) and hands it over.  Sinks never
+import the numerical core or numba: they see numpy arrays and plain metadata only.
+
+Field vocabulary of a frame (units SI):
+
+==========  ===========  =====  ==========================================
+name        shape        unit   meaning
+==========  ===========  =====  ==========================================
+``x``       (N, D) f8    m      particle positions
+``v``       (N, D) f8    m/s    particle velocities
+``p``       (N,) f8      Pa     pressure
+``n``       (N,) f8      1      particle number density (SPEC eq. 5)
+``type``    (N,) i1      -      0 fluid, 1 wall, 2 dummy
+``surface`` (N,) bool    -      free-surface flag of the last step
+``gauges``  (G,) f8      m      water depth at each gauge (SPEC §4)
+==========  ===========  =====  ==========================================
+"""
+from __future__ import annotations
+
+import math
+import queue
+import threading
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, ClassVar, Mapping
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+FIELD_NAMES = ("x", "v", "p", "n", "type", "surface", "gauges")
+PARTICLE_TYPE_NAMES = {0: "fluid", 1: "wall", 2: "dummy"}
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A read-only snapshot handed to sinks.
+
+    ``t`` is the simulated time in s, ``step`` the step index; ``fields`` maps field
+    names (see the module table) to read-only numpy arrays that the sink may keep.
+    """
+
+    t: float
+    step: int
+    fields: Mapping[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What a sink learns once, at ``open``.
+
+    ``gauge_names`` label the ``gauges`` field; ``gauge_positions`` are plan positions
+    (m, D-1 values each); ``gauge_references`` maps a gauge name to a measured
+    ``(t_s, h_m)`` series when the scene names one; ``config`` is the resolved config
+    as plain data; ``run_dir`` is where file sinks write.
+    """
+
+    run_dir: Path
+    dim: int
+    n_particles: int
+    particle_counts: Mapping[str, int]
+    gauge_names: tuple[str, ...]
+    gauge_positions: tuple[tuple[float, ...], ...]
+    config: Mapping[str, Any]
+    gauge_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    end_time: float = math.inf
+
+
+class Schedule(BaseModel):
+    """When a sink is due: every ``every_s`` of simulated time, every ``every_steps``
+    steps, or every ``every_wall_s`` of wall-clock time (the first that applies)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    every_s: float | None = Field(None, gt=0, description="simulated-time interval, s")
+    every_steps: int | None = Field(None, gt=0, description="step interval")
+    every_wall_s: float | None = Field(None, gt=0, description="wall-clock interval, s")
+
+    @model_validator(mode="after")
+    def _one_at_most(self) -> "Schedule":
+        given = [k for k in ("every_s", "every_steps", "every_wall_s") if getattr(self, k) is not None]
+        if len(given) > 1:
+            raise ValueError(f"give one of every_s / every_steps / every_wall_s, not {given}")
+        return self
+
+
+class SinkParams(Schedule):
+    """Base of every sink's parameter model: the schedule plus the sink's own keys."""
+
+
+class Sink(ABC):
+    """An output.  Subclasses set ``name``, ``Params`` and ``wants`` and implement
+    ``open``/``write``/``close``.  ``write`` runs on the sink's own worker thread
+    (see :class:`SinkHost`), so it may block on I/O without slowing the solver."""
+
+    name: ClassVar[str]
+    Params: ClassVar[type[SinkParams]] = SinkParams
+    #: fields this sink reads; the solver copies only these
+    wants: ClassVar[frozenset[str]] = frozenset()
+    #: bound of the hand-over queue; when full, ``drop_policy`` decides
+    queue_size: ClassVar[int] = 8
+    #: "block" (never lose a frame; the solver waits) or "drop_oldest"
+    drop_policy: ClassVar[str] = "block"
+
+    def __init__(self, params: SinkParams):
+        self.params = params
+
+    @classmethod
+    def check_available(cls) -> None:
+        """Raise :class:`SinkUnavailable` with install advice when an optional
+        dependency is missing; called before the run starts."""
+
+    def fields_wanted(self) -> frozenset[str]:
+        return self.wants
+
+    @abstractmethod
+    def open(self, run: RunInfo) -> None: ...
+
+    @abstractmethod
+    def write(self, frame: Frame) -> None: ...
+
+    @abstractmethod
+    def close(self, summary: Mapping[str, Any] | None) -> None:
+        """Flush and close. ``summary`` is the run summary (None when the run failed
+        before one existed). Must be safe to call after a partial run."""
+
+    def describe_outputs(self) -> list[str]:
+        """Paths or endpoints this sink wrote to, for the end-of-run message."""
+        return []
+
+
+class ScheduleClock:
+    """Decides when a schedule is due; ``next_time`` lets the solver land on it."""
+
+    def __init__(self, schedule: Schedule, default_every_s: float | None = None):
+        self.every_s = schedule.every_s
+        self.every_steps = schedule.every_steps
+        self.every_wall_s = schedule.every_wall_s
+        if self.every_s is None and self.every_steps is None and self.every_wall_s is None:
+            self.every_s = default_every_s
+        self._next_t = 0.0
+        self._last_wall = -math.inf
+
+    def due(self, t: float, step: int, wall: float, eps: float = 1e-9) -> bool:
+        if self.every_s is not None:
+            if t + eps >= self._next_t:
+                while self._next_t <= t + eps:
+                    self._next_t += self.every_s
+                return True
+            return False
+        if self.every_steps is not None:
+            return step % self.every_steps == 0
+        if self.every_wall_s is not None:
+            if wall - self._last_wall >= self.every_wall_s:
+                self._last_wall = wall
+                return True
+            return False
+        return True
+
+    def next_time(self) -> float:
+        """The next simulated time this clock is due at (inf if not time-based)."""
+        return self._next_t if self.every_s is not None else math.inf
+
+
+_STOP = object()
+
+
+class SinkHost:
+    """Runs one sink on its own thread behind a bounded queue.
+
+    The solver calls :meth:`submit` with a frame whose arrays it already copied; the
+    worker calls ``sink.write``.  An exception in the worker is kept and re-raised in
+    the solver's thread at the next :meth:`submit` or at :meth:`close`.
+    """
+
+    def __init__(self, sink: Sink, clock: ScheduleClock):
+        self.sink = sink
+        self.clock = clock
+        self.dropped = 0
+        self.written = 0
+        self.write_time_s = 0.0
+        self._queue: queue.Queue = queue.Queue(maxsize=sink.queue_size)
+        self._error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+
+    def open(self, run: RunInfo) -> None:
+        self.sink.open(run)
+        self._thread = threading.Thread(target=self._work, name=f"sink-{self.sink.name}", daemon=True)
+        self._thread.start()
+
+    def _work(self) -> None:
+        import time
+
+        while True:
+            item = self._queue.get()
+            if item is _STOP:
+                return
+            if self._error is not None:
+                continue
+            try:
+                t0 = time.perf_counter()
+                self.sink.write(item)
+                self.write_time_s += time.perf_counter() - t0
+                self.written += 1
+            except BaseException as exc:  # re-raised on the solver thread
+                self._error = exc
+
+    def raise_if_failed(self) -> None:
+        if self._error is not None:
+            err, self._error = self._error, None
+            raise SinkError(f"output '{self.sink.name}' failed: {err}") from err
+
+    def submit(self, frame: Frame) -> None:
+        self.raise_if_failed()
+        if self.sink.drop_policy == "drop_oldest":
+            while True:
+                try:
+                    self._queue.put_nowait(frame)
+                    return
+                except queue.Full:
+                    try:
+                        self._queue.get_nowait()
+                        self.dropped += 1
+                    except queue.Empty:
+                        pass
+        self._queue.put(frame)
+
+    def close(self, summary: Mapping[str, Any] | None) -> None:
+        if self._thread is not None:
+            self._queue.put(_STOP)
+            self._thread.join()
+            self._thread = None
+        try:
+            self.sink.close(summary)
+        finally:
+            self.raise_if_failed()
+
+
+class SinkError(RuntimeError):
+    """An output failed; the message names the sink."""
+
+
+class SinkUnavailable(RuntimeError):
+    """A sink's optional dependency is missing; the message says how to install it."""
+
+
+def freeze(arrays: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
+    """Copy arrays and mark the copies read-only, for a :class:`Frame`."""
+    out = {}
+    for key, arr in arrays.items():
+        c = np.array(arr, copy=True)
+        c.flags.writeable = False
+        out[key] = c
+    return MappingProxyType(out)

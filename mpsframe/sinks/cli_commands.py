@@ -1,0 +1,110 @@
+"""The ``replay`` and ``export`` subcommands; ``mpsframe.cli`` adds them with
+:func:`register_commands`.  Each ``func`` takes the argparse Namespace and returns an
+exit code: 0 done, 1 an error (one paragraph on stderr, no traceback), 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import textwrap
+from pathlib import Path
+from typing import Callable
+
+
+def _fail(message: str) -> int:
+    print(textwrap.fill(message, width=88, break_long_words=False, break_on_hyphens=False), file=sys.stderr)
+    return 1
+
+
+def _guarded(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    """Turn the expected failures into one clear paragraph and exit code 1."""
+
+    def wrapper(args: argparse.Namespace) -> int:
+        from mpsframe.sinks.base import SinkUnavailable
+        from mpsframe.sinks.mcap_sink import RecordingError
+
+        try:
+            return run(args)
+        except KeyboardInterrupt:
+            print("interrupted", file=sys.stderr)
+            return 130
+        except (RecordingError, SinkUnavailable) as exc:
+            return _fail(f"mpsframe {args.command}: {exc}")
+        except (ValueError, OSError) as exc:
+            return _fail(f"mpsframe {args.command}: {exc}")
+        except Exception as exc:  # a corrupt recording surfaces as McapError and friends
+            name = type(exc).__name__
+            return _fail(f"mpsframe {args.command}: cannot read {args.recording}: {name}: {exc}. "
+                         "Is it a complete or truncated MCAP recording written by mpsframe?")
+
+    return wrapper
+
+
+@_guarded
+def cmd_replay(args: argparse.Namespace) -> int:
+    from mpsframe.sinks.replay import replay
+
+    sent = replay(args.recording, rate=args.rate, topics=args.topics, clock=not args.no_clock,
+                  delay_s=args.delay, wait_for_subscribers_s=args.wait_subscribers, depth=args.depth,
+                  domain_id=args.domain_id)
+    total = sum(sent.values())
+    print(f"replayed {total} messages: " + ", ".join(f"{t} {n}" for t, n in sorted(sent.items())))
+    return 0
+
+
+@_guarded
+def cmd_export(args: argparse.Namespace) -> int:
+    from mpsframe.sinks.export import export_rrd
+
+    out = args.rrd or args.recording.with_suffix(".rrd")
+    counts = export_rrd(args.recording, out, color_by=args.color_by)
+    print(f"wrote {out}: {counts['clouds']} clouds, {counts['gauges']} gauge samples")
+    return 0
+
+
+def _positive_or_zero(text: str) -> float:
+    v = float(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError("must be >= 0")
+    return v
+
+
+def register_commands(subparsers) -> None:
+    """Add ``replay`` and ``export`` to an ``add_subparsers()`` object."""
+    p = subparsers.add_parser(
+        "replay", help="republish an .mcap recording live on ROS 2 (with /clock)",
+        description="Republish a recording on ROS 2 with its recorded timing (simulated time "
+                    "for mpsframe recordings) scaled by --rate. Needs the ros extra.")
+    p.add_argument("recording", type=Path, help="the .mcap file")
+    p.add_argument("--rate", type=_positive_or_zero, default=1.0,
+                   help="playback speed factor (2 = twice as fast, 0 = as fast as possible)")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics (/clock is always added)")
+    p.add_argument("--no-clock", action="store_true", help="do not publish /clock")
+    p.add_argument("--delay", type=_positive_or_zero, default=1.0, metavar="S",
+                   help="seconds between creating the publishers and the first message (discovery)")
+    p.add_argument("--wait-subscribers", type=_positive_or_zero, default=0.0, metavar="S",
+                   help="first wait up to S seconds for a subscriber on every topic")
+    p.add_argument("--depth", type=int, default=None, help="KEEP_LAST depth for every topic")
+    p.add_argument("--domain-id", type=int, default=None, help="ROS domain id (default: ROS_DOMAIN_ID)")
+    p.set_defaults(func=cmd_replay, command="replay")
+
+    e = subparsers.add_parser(
+        "export", help="convert an .mcap recording to a rerun .rrd",
+        description="Convert a recording (complete or truncated) to a rerun .rrd file with the "
+                    "entities of the rerun sink. Needs the record extra.")
+    e.add_argument("recording", type=Path, help="the .mcap file")
+    e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd", help="output (default: beside the input)")
+    e.add_argument("--color-by", choices=["speed", "pressure", "type", "none"], default="speed")
+    e.set_defaults(func=cmd_export, command="export")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry (tests, ``python -m mpsframe.sinks.cli_commands``)."""
+    parser = argparse.ArgumentParser(prog="mpsframe")
+    register_commands(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,71 @@
+"""``mpsframe export RUN.mcap --rrd OUT.rrd``: convert a recording to rerun.
+
+Decodes the recording with ``mcap_ros2`` (no ROS install needed) and writes it with
+the ``rerun`` sink's :class:`~mpsframe.sinks.rerun_sink.RerunWriter`, so the .rrd has
+the same entities as a live ``rerun`` sink: one ``particles`` row per PointCloud2
+message (stamp = simulated time), ``gauges/<name>`` per Float32MultiArray message
+(time of the ``/clock`` message before it, else the log time), and the measured
+gauge series and config from the ``mpsframe.run`` / ``mpsframe.config`` metadata.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from mpsframe.sinks import mcap_sink, ros_messages as rm
+from mpsframe.sinks.rerun_sink import RerunWriter, require_rerun
+
+
+def _columns(cloud: dict[str, np.ndarray], names: tuple[str, ...], dim: int) -> np.ndarray:
+    n = len(next(iter(cloud.values()))) if cloud else 0
+    cols = [cloud.get(k, np.zeros(n, np.float32)) for k in names[:dim]]
+    return np.stack(cols, axis=1) if cols else np.zeros((n, dim), np.float32)
+
+
+def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id: str = "mpsframe",
+               recording_id: str | None = None) -> dict[str, int]:
+    """Write ``out`` from ``path``; returns ``{"clouds": .., "gauges": .., "skipped": ..}``."""
+    path = mcap_sink.check_recording(path)
+    mcap_sink.require_mcap()
+    require_rerun()
+    meta = mcap_sink.read_metadata(path)
+    run = meta.get("mpsframe.run", {})
+    dim = int(run.get("dim", 3))
+    gauge_names = tuple(json.loads(run.get("gauge_names", "[]")))
+    writer = RerunWriter(Path(out), application_id=application_id, recording_id=recording_id or path.stem,
+                         dim=dim, gauge_names=gauge_names, color_by=color_by)
+    counts = {"clouds": 0, "gauges": 0, "skipped": 0}
+    try:
+        if "mpsframe.config" in meta:
+            writer.log_text("run/config", json.loads(meta["mpsframe.config"].get("json", "{}")))
+        refs = json.loads(run.get("gauge_references", "{}"))
+        if refs:
+            writer.log_references({k: (np.array(v["t_s"]), np.array(v["h_m"])) for k, v in refs.items()})
+        if "mpsframe.summary" in meta:
+            writer.log_text("run/summary", json.loads(meta["mpsframe.summary"].get("json", "{}")))
+        last_clock = None
+        for schema, _, msg, dec in mcap_sink.iter_decoded(path):
+            kind = getattr(schema, "name", "")
+            if dec is None:
+                counts["skipped"] += 1
+            elif kind == rm.CLOCK:
+                last_clock = dec.clock.sec + dec.clock.nanosec * 1e-9
+            elif kind == rm.POINTCLOUD2:
+                c = rm.decode_cloud(dec)
+                n = int(dec.width) * int(dec.height)
+                writer.log_cloud(rm.cloud_time(dec), None, _columns(c, ("x", "y", "z"), dim),
+                                 _columns(c, ("vx", "vy", "vz"), dim), c.get("pressure", np.zeros(n, np.float32)),
+                                 c.get("type", np.zeros(n, np.uint8)))
+                counts["clouds"] += 1
+            elif kind == rm.FLOAT32_MULTI_ARRAY:
+                t = last_clock if last_clock is not None else msg.log_time * 1e-9
+                names = tuple(rm.gauge_names_of(dec))
+                writer.log_gauges(t, None, np.array(dec.data, np.float64), names)
+                counts["gauges"] += 1
+            else:
+                counts["skipped"] += 1
+    finally:
+        writer.close()
+    return counts

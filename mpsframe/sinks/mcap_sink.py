@@ -1,0 +1,309 @@
+"""``mcap`` sink: the ROS 2 topics of the ``ros2`` sink, recorded to ``<run_dir>/run.mcap``.
+
+Profile ``ros2``, schema encoding ``ros2msg``, message encoding ``cdr`` (the layout of
+rosbag2's MCAP plugin, which Foxglove reads), written with ``mcap_ros2`` from the
+embedded ``.msg`` texts, so no ROS install is needed.  ``log_time`` and
+``publish_time`` are the simulated time in ns by default (``log_time: wall`` for the
+wall clock), so ``replay`` at rate 1 plays the flow in physical time.
+
+Crash safety: messages go into chunks of ``chunk_size_mb``; a chunk is written and the
+file flushed as soon as it fills, or after ``flush_every_wall_s`` of wall time, so a
+killed run leaves a file whose complete chunks a linear reader still decodes
+(:func:`iter_messages` does that; ``mcap``'s own ``NonSeekingReader`` reads the same
+and ends with ``EndOfFile`` at the cut).  Header, schemas-to-be, the resolved config
+and the run info are written first; the run summary arrives at ``close``.
+
+Metadata records: ``mpsframe.run`` (dim, particle counts, gauge names and positions,
+topics, time base, gauge references as JSON), ``mpsframe.config`` (``json``: the
+resolved config) and at close ``mpsframe.summary`` (``json``).  The same config and
+summary are also attachments ``config.json`` / ``summary.json``.
+
+Drop policy: never drops (``block``): a recording must be complete.
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any, ClassVar, Iterator, Literal, Mapping
+
+import numpy as np
+from pydantic import Field
+
+from mpsframe.sinks import ros_messages as rm
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable
+from mpsframe.sinks.registry import SINKS
+
+INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def require_mcap() -> None:
+    for mod in ("mcap", "mcap_ros2"):
+        if importlib.util.find_spec(mod) is None:
+            raise SinkUnavailable(f"the '{mod}' package is not installed; {INSTALL_HINT}")
+
+
+def to_json(obj: Any) -> str:
+    """JSON of plain config data; numpy and paths become lists / strings."""
+
+    def default(o: Any) -> Any:
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, Mapping):
+            return dict(o)
+        return str(o)
+
+    return json.dumps(obj, default=default, sort_keys=True)
+
+
+class McapParams(rm.TopicParams):
+    """Keys of the ``mcap`` sink."""
+
+    filename: str = Field("run.mcap", description="file name, relative to the run directory")
+    chunk_size_mb: float = Field(4.0, gt=0, description="a chunk is written once it holds this much, MiB")
+    compression: Literal["none", "lz4", "zstd"] = Field(
+        "none", description="per-chunk compression (random floats gain <10%; zstd triples the cost)"
+    )
+    flush_every_wall_s: float | None = Field(
+        5.0, gt=0, description="also close the open chunk after this wall time, s (null: only when full)"
+    )
+    fsync: bool = Field(False, description="fsync after each chunk (survives power loss, not only a kill)")
+    log_time: Literal["sim", "wall"] = Field("sim", description="message log/publish time base")
+
+
+@SINKS.register
+class McapSink(Sink):
+    """ROS 2 topics (gauges, PointCloud2, /clock) recorded as CDR in an MCAP file."""
+
+    name: ClassVar[str] = "mcap"
+    Params: ClassVar[type] = McapParams
+    wants: ClassVar[frozenset[str]] = frozenset({"x", "v", "p", "type", "gauges"})
+
+    def __init__(self, params: McapParams):
+        super().__init__(params)
+        self.topics = rm.topic_names(params)
+        self.path: Path | None = None
+        self._writer = None
+        self._f = None
+        self.counts: dict[str, int] = {"gauges": 0, "particles": 0, "clock": 0}
+
+    @classmethod
+    def check_available(cls) -> None:
+        require_mcap()
+
+    def open(self, run: RunInfo) -> None:
+        require_mcap()
+        from mcap.exceptions import UnsupportedCompressionError
+        from mcap.writer import CompressionType
+        from mcap_ros2.writer import Writer
+
+        p = self.params
+        self.path = Path(run.run_dir) / p.filename
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        comp = {"none": CompressionType.NONE, "lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}[p.compression]
+        self._f = open(self.path, "wb")
+        try:
+            self._writer = Writer(self._f, chunk_size=int(p.chunk_size_mb * 2**20), compression=comp)
+        except UnsupportedCompressionError as exc:
+            self._f.close()
+            raise SinkUnavailable(f"mcap compression '{p.compression}' needs a missing package ({exc})") from exc
+        self._schemas = {k: self._writer.register_msgdef(k, text) for k, text in rm.MSGDEFS.items()}
+        self._gauge_names = tuple(run.gauge_names)
+        self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
+        self._packer = rm.CloudPacker()
+        now = time.time_ns()
+        refs = {k: {"t_s": np.asarray(t).tolist(), "h_m": np.asarray(h).tolist()}
+                for k, (t, h) in run.gauge_references.items()}
+        self._writer.add_metadata("mpsframe.run", {
+            "dim": str(run.dim),
+            "n_particles": str(run.n_particles),
+            "particle_counts": to_json(run.particle_counts),
+            "gauge_names": to_json(list(run.gauge_names)),
+            "gauge_positions": to_json([list(g) for g in run.gauge_positions]),
+            "gauge_references": to_json(refs),
+            "topics": to_json(self.topics),
+            "time_base": p.log_time,
+            "frame_id": p.frame_id,
+        })
+        config = to_json(run.config)
+        self._writer.add_metadata("mpsframe.config", {"json": config})
+        self._writer.add_attachment(now, 0, "config.json", "application/json", config.encode())
+        self._f.flush()
+        self._last_pos = self._f.tell()
+        self._last_chunk_wall = time.monotonic()
+
+    def _log_time(self, t: float) -> int:
+        return rm.time_ns(t) if self.params.log_time == "sim" else time.time_ns()
+
+    def _put(self, kind: str, schema: str, msg: dict, t: float) -> None:
+        lt = self._log_time(t)
+        self._writer.write_message(self.topics[kind], self._schemas[schema], msg,
+                                   log_time=lt, publish_time=lt, sequence=self.counts[kind])
+        self.counts[kind] += 1
+
+    def write(self, frame: Frame) -> None:
+        f, t, p = frame.fields, frame.t, self.params
+        if p.clock:
+            self._put("clock", rm.CLOCK, rm.clock_dict(t), t)
+        if "gauges" in f:
+            self._put("gauges", rm.FLOAT32_MULTI_ARRAY, rm.gauges_dict(f["gauges"], self._gauge_names), t)
+        if "x" in f and self._cloud_due.due(t):
+            c = rm.select(f, rm.type_mask(f["type"], p.cloud_types))
+            data = self._packer.pack(c["x"], c["v"], c["p"], c["type"])
+            self._put("particles", rm.POINTCLOUD2, rm.cloud_dict(t, p.frame_id, data, len(c["p"])), t)
+        self._maybe_flush()
+
+    def _maybe_flush(self) -> None:
+        """Put a just-completed chunk on disk; close the open one when it is old."""
+        p = self.params
+        now = time.monotonic()
+        inner = getattr(self._writer, "_writer", None)  # mcap.writer.Writer inside mcap_ros2's
+        if p.flush_every_wall_s is not None and now - self._last_chunk_wall > p.flush_every_wall_s and inner:
+            inner.flush()
+        if self._f.tell() != self._last_pos:
+            self._f.flush()
+            if p.fsync:
+                os.fsync(self._f.fileno())
+            self._last_pos = self._f.tell()
+            self._last_chunk_wall = now
+
+    def close(self, summary: Mapping[str, Any] | None) -> None:
+        if self._writer is None:
+            return
+        try:
+            if summary is not None:
+                text = to_json(summary)
+                self._writer.add_metadata("mpsframe.summary", {"json": text})
+                self._writer.add_attachment(time.time_ns(), 0, "summary.json", "application/json", text.encode())
+            self._writer.finish()
+        finally:
+            self._writer = None
+            self._f.close()
+
+    def describe_outputs(self) -> list[str]:
+        return [str(self.path)] if self.path else []
+
+
+# -- reading back (replay, export, tests) ---------------------------------------------
+class RecordingError(Exception):
+    """A recording is missing, not an MCAP file, or unreadable; the message says which."""
+
+
+def check_recording(path: Path) -> Path:
+    """``path`` as a Path, after checking it exists and starts with the MCAP magic."""
+    path = Path(path)
+    if not path.exists():
+        raise RecordingError(f"{path}: no such file.")
+    if not path.is_file():
+        raise RecordingError(f"{path}: not a file.")
+    with open(path, "rb") as fh:
+        head = fh.read(len(MCAP_MAGIC))
+    if head != MCAP_MAGIC:
+        raise RecordingError(f"{path}: not an MCAP file (it does not start with the MCAP magic bytes).")
+    return path
+
+
+def _has_summary(fh) -> bool:
+    from mcap.reader import SeekingReader
+
+    try:
+        SeekingReader(fh).get_summary()
+        return True
+    except Exception:  # truncated: no footer, garbage where the footer should be
+        return False
+    finally:
+        fh.seek(0)
+
+
+def iter_messages(path: Path, topics: list[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
+    """``(schema, channel, message)`` in log-time order.
+
+    A complete file is read through its index; a truncated one (killed writer)
+    linearly, stopping quietly at the first incomplete record.
+    """
+    require_mcap()
+    from mcap.exceptions import McapError
+    from mcap.reader import NonSeekingReader, SeekingReader
+
+    with open(check_recording(path), "rb") as fh:
+        if _has_summary(fh):
+            yield from SeekingReader(fh).iter_messages(topics=topics, log_time_order=True)
+            return
+        try:
+            yield from NonSeekingReader(fh).iter_messages(topics=topics, log_time_order=False)
+        except McapError:  # EndOfFile or a torn record at the cut
+            return
+
+
+def iter_decoded(path: Path, topics: list[str] | None = None) -> Iterator[tuple[Any, Any, Any, Any]]:
+    """``(schema, channel, message, decoded)``, decoded with mcap_ros2's DecoderFactory."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    factory = DecoderFactory()
+    for schema, channel, message in iter_messages(path, topics):
+        dec = factory.decoder_for(channel.message_encoding, schema)
+        yield schema, channel, message, (dec(message.data) if dec else None)
+
+
+def list_channels(path: Path) -> list[tuple[Any, Any]]:
+    """``(schema, channel)`` of every channel, from the summary or, for a truncated
+    file, by one linear pass."""
+    require_mcap()
+    from mcap.exceptions import McapError
+    from mcap.reader import SeekingReader
+    from mcap.records import Channel, Schema
+    from mcap.stream_reader import StreamReader
+
+    with open(check_recording(path), "rb") as fh:
+        if _has_summary(fh):
+            summary = SeekingReader(fh).get_summary()
+            if summary is not None and summary.channels:
+                return [(summary.schemas.get(c.schema_id), c) for c in summary.channels.values()]
+            fh.seek(0)
+        schemas: dict[int, Any] = {}
+        channels: dict[int, Any] = {}
+        try:
+            for rec in StreamReader(fh).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+        except McapError:
+            pass
+        return [(schemas.get(c.schema_id), c) for c in channels.values()]
+
+
+def read_metadata(path: Path) -> dict[str, dict[str, str]]:
+    """All metadata records by name (tolerant of a truncated file)."""
+    return {m.name: dict(m.metadata) for m in _iter_records(path, "metadata")}
+
+
+def read_attachments(path: Path) -> dict[str, bytes]:
+    """All attachments by name (tolerant of a truncated file)."""
+    return {a.name: bytes(a.data) for a in _iter_records(path, "attachments")}
+
+
+def _iter_records(path: Path, kind: str) -> Iterator[Any]:
+    require_mcap()
+    from mcap.exceptions import McapError
+    from mcap.reader import NonSeekingReader, SeekingReader
+
+    with open(check_recording(path), "rb") as fh:
+        if _has_summary(fh):
+            reader = SeekingReader(fh)
+        else:
+            reader = NonSeekingReader(fh)
+        it = reader.iter_metadata() if kind == "metadata" else reader.iter_attachments()
+        try:
+            yield from it
+        except McapError:
+            return
+
+
+__all__ = ["McapSink", "McapParams", "RecordingError", "check_recording", "iter_messages",
+           "iter_decoded", "list_channels", "read_metadata", "read_attachments"]

@@ -1,0 +1,209 @@
+"""``rerun`` sink: the particle cloud and gauge series in ``<run_dir>/run.rrd``.
+
+Entities: ``particles`` (Points3D, coloured by ``color_by``: speed in m/s, pressure in
+Pa, or particle type), ``gauges/<name>`` (Scalars, water depth in m) on the
+``sim_time`` timeline (a duration, s) and the ``step`` timeline, and, when the scene
+names measured data for a gauge, ``gauges/<name>/measured`` (sent once with
+``send_columns``).  ``run/config`` and ``run/summary`` hold the resolved config and
+the run summary as JSON text.  2D runs use the layout of
+:func:`~mpsframe.sinks.ros_messages.as_xyz` (x, vertical, 0) with a Y-up view.
+
+``rerun.log`` keeps a reference to the numpy buffers it is given, so everything
+logged here is a fresh array, never a view of a buffer that is later overwritten.
+Drop policy: never drops (``block``).
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+from pathlib import Path
+from typing import Any, ClassVar, Literal, Mapping, Sequence
+
+import numpy as np
+from pydantic import Field
+
+from mpsframe.sinks import ros_messages as rm
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable
+from mpsframe.sinks.registry import SINKS
+
+INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
+
+# viridis at 9 stops, interpolated to a 256-entry table
+_VIRIDIS = np.array([
+    [68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141],
+    [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]], float)
+_LUT = np.stack([np.interp(np.linspace(0, 8, 256), np.arange(9), _VIRIDIS[:, c]) for c in range(3)], 1)
+_LUT_PACKED = ((_LUT[:, 0].astype(np.uint32) << 24) | (_LUT[:, 1].astype(np.uint32) << 16)
+               | (_LUT[:, 2].astype(np.uint32) << 8) | np.uint32(255))
+_TYPE_COLORS = np.array([0x1E78E6FF, 0x969696FF, 0x505050FF, 0xFF00FFFF], np.uint32)  # fluid, wall, dummy, other
+
+
+def require_rerun() -> None:
+    if importlib.util.find_spec("rerun") is None:
+        raise SinkUnavailable(f"the 'rerun-sdk' package is not installed; {INSTALL_HINT}")
+
+
+def entity_part(name: str) -> str:
+    """A gauge name as one entity path part."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", name) or "_"
+
+
+class RerunWriter:
+    """Writes frames to an .rrd through a private RecordingStream (sink and export)."""
+
+    def __init__(self, path: Path, *, application_id: str, recording_id: str, dim: int,
+                 gauge_names: Sequence[str], color_by: str = "speed",
+                 color_range: tuple[float, float] | None = None, point_radius: float | None = None):
+        require_rerun()
+        import rerun as rr
+
+        self.rr = rr
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
+        self.rec.save(str(self.path))
+        self.dim = dim
+        self.gauge_names = tuple(gauge_names)
+        self.color_by = color_by
+        self.color_range = color_range
+        self._seen = [np.inf, -np.inf]  # running value range for automatic colouring
+        self.point_radius = point_radius
+        self.frames = 0
+        view = rr.ViewCoordinates.RIGHT_HAND_Y_UP if dim == 2 else rr.ViewCoordinates.RIGHT_HAND_Z_UP
+        self.rec.log("/", view, static=True)
+        for g in self.gauge_names:
+            self.rec.log(f"gauges/{entity_part(g)}", rr.SeriesLines(names=f"{g} (simulated)"), static=True)
+
+    def log_text(self, entity: str, obj: Any) -> None:
+        text = obj if isinstance(obj, str) else json.dumps(obj, indent=2, sort_keys=True, default=str)
+        self.rec.log(entity, self.rr.TextDocument(text, media_type="text/plain"), static=True)
+
+    def log_references(self, refs: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> None:
+        """Measured (t_s, h_m) series beside the simulated gauges."""
+        rr = self.rr
+        for g, (t, h) in refs.items():
+            ent = f"gauges/{entity_part(g)}/measured"
+            self.rec.log(ent, rr.SeriesPoints(names=f"{g} (measured)", marker_sizes=2.0), static=True)
+            t = np.array(t, np.float64)
+            h = np.array(h, np.float64)
+            self.rec.send_columns(ent, indexes=[rr.TimeColumn("sim_time", duration=t)],
+                                  columns=rr.Scalars.columns(scalars=h))
+
+    def _time(self, t: float, step: int | None) -> None:
+        self.rec.set_time("sim_time", duration=float(t))
+        if step is not None:
+            self.rec.set_time("step", sequence=int(step))
+
+    def _colors(self, v: np.ndarray, p: np.ndarray, types: np.ndarray) -> np.ndarray | None:
+        if self.color_by == "none":
+            return None
+        if self.color_by == "type":
+            return _TYPE_COLORS[np.clip(types.astype(np.int64), 0, 3)]
+        val = np.linalg.norm(v, axis=1) if self.color_by == "speed" else np.asarray(p, float)
+        if self.color_range is not None:
+            lo, hi = self.color_range
+        else:
+            if len(val):
+                self._seen = [min(self._seen[0], float(val.min())), max(self._seen[1], float(val.max()))]
+            lo, hi = self._seen if np.isfinite(self._seen[0]) else (0.0, 1.0)
+        span = hi - lo if hi > lo else 1.0
+        idx = np.clip(((val - lo) * (255.0 / span)).astype(np.int64), 0, 255)
+        return _LUT_PACKED[idx]
+
+    def _radius(self, x: np.ndarray, types: np.ndarray) -> float:
+        """Half the mean spacing, estimated from the fluid's bounding box (m)."""
+        pts = x[types == 0] if np.any(types == 0) else x
+        if len(pts) < 2:
+            return 0.01
+        ext = np.ptp(pts, axis=0)
+        ext = ext[ext > 0]
+        if len(ext) == 0:
+            return 0.01
+        return 0.5 * float(np.prod(ext) / len(pts)) ** (1.0 / len(ext))
+
+    def log_cloud(self, t: float, step: int | None, x: np.ndarray, v: np.ndarray, p: np.ndarray,
+                  types: np.ndarray) -> None:
+        """One cloud; x, v are (N, D) in the run's dimension."""
+        if self.point_radius is None:
+            self.point_radius = self._radius(np.asarray(x), np.asarray(types))
+        self._time(t, step)
+        xyz = rm.as_xyz(x)  # a fresh float32 (N, 3) array: safe to hand over
+        colors = self._colors(np.asarray(v), p, np.asarray(types))
+        self.rec.log("particles", self.rr.Points3D(xyz, colors=colors, radii=self.point_radius))
+        self.frames += 1
+
+    def log_gauges(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str] | None = None) -> None:
+        self._time(t, step)
+        for g, h in zip(names or self.gauge_names, np.asarray(values, float)):
+            self.rec.log(f"gauges/{entity_part(g)}", self.rr.Scalars(float(h)))
+
+    def close(self) -> None:
+        self.rec.flush(timeout_sec=120.0)
+        self.rec.disconnect()
+
+
+class RerunParams(rm.SeriesCloudParams):
+    """Keys of the ``rerun`` sink."""
+
+    filename: str = Field("run.rrd", description="file name, relative to the run directory")
+    application_id: str = Field("mpsframe", description="rerun application id")
+    recording_id: str | None = Field(None, description="null: the run directory's name")
+    color_by: Literal["speed", "pressure", "type", "none"] = Field("speed", description="point colour")
+    color_range: tuple[float, float] | None = Field(
+        None, description="[low, high] of the colour map (null: the range seen so far)"
+    )
+    point_radius: float | None = Field(None, gt=0, description="m (null: half the estimated spacing)")
+
+
+@SINKS.register
+class RerunSink(Sink):
+    """Particle cloud (Points3D) and gauge series in a rerun .rrd file."""
+
+    name: ClassVar[str] = "rerun"
+    Params: ClassVar[type] = RerunParams
+    wants: ClassVar[frozenset[str]] = frozenset({"x", "v", "p", "type", "gauges"})
+
+    def __init__(self, params: RerunParams):
+        super().__init__(params)
+        self._w: RerunWriter | None = None
+        self.path: Path | None = None
+
+    @classmethod
+    def check_available(cls) -> None:
+        require_rerun()
+
+    def open(self, run: RunInfo) -> None:
+        p = self.params
+        self.path = Path(run.run_dir) / p.filename
+        self._w = RerunWriter(
+            self.path, application_id=p.application_id,
+            recording_id=p.recording_id or Path(run.run_dir).resolve().name, dim=run.dim,
+            gauge_names=run.gauge_names, color_by=p.color_by, color_range=p.color_range,
+            point_radius=p.point_radius,
+        )
+        self._w.log_text("run/config", dict(run.config))
+        if run.gauge_references:
+            self._w.log_references(run.gauge_references)
+        self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
+
+    def write(self, frame: Frame) -> None:
+        f = frame.fields
+        if "gauges" in f and len(f["gauges"]):
+            self._w.log_gauges(frame.t, frame.step, f["gauges"])
+        if "x" in f and self._cloud_due.due(frame.t):
+            c = rm.select(f, rm.type_mask(f["type"], self.params.cloud_types))
+            self._w.log_cloud(frame.t, frame.step, c["x"], c["v"], c["p"], c["type"])
+
+    def close(self, summary: Mapping[str, Any] | None) -> None:
+        if self._w is None:
+            return
+        try:
+            if summary is not None:
+                self._w.log_text("run/summary", dict(summary))
+        finally:
+            self._w.close()
+            self._w = None
+
+    def describe_outputs(self) -> list[str]:
+        return [str(self.path)] if self.path else []

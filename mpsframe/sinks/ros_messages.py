@@ -1,0 +1,272 @@
+"""The particle cloud and gauge payloads shared by every sink (no ROS needed).
+
+One layout, built once here and used by the ``ros2`` sink (rclpy messages), the
+``mcap`` sink (CDR through ``mcap_ros2``), the ``rerun``/``vtk`` sinks and
+``replay``/``export``:
+
+- positions map to 3 columns with :func:`as_xyz`: a 3D run keeps (x, y, z); a 2D run
+  (columns: horizontal, vertical) publishes ``x = col0, y = col1, z = 0`` (issue #4:
+  "2D runs publish z = 0"), velocities likewise;
+- ``sensor_msgs/msg/PointCloud2``: one row (``height = 1``), little endian,
+  ``point_step = 32``: float32 ``x y z vx vy vz pressure`` at offsets 0..24, then
+  ``type`` as UINT8 at offset 28 (0 fluid, 1 wall, 2 dummy) and 3 padding bytes so each
+  point stays 4-byte aligned; units m, m/s, Pa;
+- ``std_msgs/msg/Float32MultiArray`` gauges: ``data`` holds one water depth (m) per
+  gauge; ``layout.dim`` is a single dimension of ``size = stride = G`` whose ``label``
+  lists the gauge names joined by commas (one dimension per gauge would claim a
+  G-dimensional 1x1x..x1 array, which decoders would misread);
+- ``rosgraph_msgs/msg/Clock``: the simulated time.
+
+Every stamp is the simulated time (s -> ``sec``/``nanosec``).  The ``.msg`` texts are
+embedded (as ``rosbags`` generates them for Jazzy) so that MCAP files can be written
+without ROS installed.
+"""
+from __future__ import annotations
+
+import array
+from typing import Any, Literal, Mapping, Sequence
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from mpsframe.sinks.base import SinkParams
+
+POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
+FLOAT32_MULTI_ARRAY = "std_msgs/msg/Float32MultiArray"
+CLOCK = "rosgraph_msgs/msg/Clock"
+
+# sensor_msgs/PointField datatype codes
+INT8, UINT8, FLOAT32 = 1, 2, 7
+POINT_STEP = 32
+CLOUD_FLOAT_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "pressure")
+TYPE_NAMES = {"fluid": 0, "wall": 1, "dummy": 2}
+
+_SEP = "=" * 80 + "\n"
+_TIME = "int32 sec\nuint32 nanosec\n"
+_HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n"
+_POINT_FIELD = (
+    "uint8 INT8=1\nuint8 UINT8=2\nuint8 INT16=3\nuint8 UINT16=4\nuint8 INT32=5\n"
+    "uint8 UINT32=6\nuint8 FLOAT32=7\nuint8 FLOAT64=8\n"
+    "string name\nuint32 offset\nuint8 datatype\nuint32 count\n"
+)
+MSGDEFS: Mapping[str, str] = {
+    POINTCLOUD2: (
+        "std_msgs/Header header\nuint32 height\nuint32 width\nsensor_msgs/PointField[] fields\n"
+        "bool is_bigendian\nuint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n"
+        f"{_SEP}MSG: std_msgs/Header\n{_HEADER}"
+        f"{_SEP}MSG: builtin_interfaces/Time\n{_TIME}"
+        f"{_SEP}MSG: sensor_msgs/PointField\n{_POINT_FIELD}"
+    ),
+    FLOAT32_MULTI_ARRAY: (
+        "std_msgs/MultiArrayLayout layout\nfloat32[] data\n"
+        f"{_SEP}MSG: std_msgs/MultiArrayLayout\nstd_msgs/MultiArrayDimension[] dim\nuint32 data_offset\n"
+        f"{_SEP}MSG: std_msgs/MultiArrayDimension\nstring label\nuint32 size\nuint32 stride\n"
+    ),
+    CLOCK: f"builtin_interfaces/Time clock\n{_SEP}MSG: builtin_interfaces/Time\n{_TIME}",
+}
+
+
+# -- parameters shared by the ros2 and mcap sinks ------------------------------------
+class QosParams(BaseModel):
+    """QoS of one topic: KEEP_LAST with ``depth``, VOLATILE durability."""
+
+    model_config = ConfigDict(extra="forbid")
+    reliability: Literal["reliable", "best_effort"] = "reliable"
+    depth: int = Field(10, ge=1, description="KEEP_LAST history depth, messages")
+
+
+class TopicQos(BaseModel):
+    """Per-topic QoS.  A RELIABLE publisher also serves best-effort subscribers
+    (RViz/Foxglove "sensor data"), the reverse is not true; clouds keep only 2 so a
+    slow subscriber cannot make the publisher buffer many 10 MB samples."""
+
+    model_config = ConfigDict(extra="forbid")
+    particles: QosParams = QosParams(depth=2)
+    gauges: QosParams = QosParams(depth=10)
+    clock: QosParams = QosParams(depth=10)
+
+
+class CloudParams(SinkParams):
+    """Keys shared by the sinks that write the particle cloud."""
+
+    cloud_types: list[Literal["fluid", "wall", "dummy"]] = Field(
+        default_factory=lambda: ["fluid", "wall", "dummy"], description="particle types in the cloud"
+    )
+
+
+class SeriesCloudParams(CloudParams):
+    """Sinks that write gauges every frame and the (large) cloud less often."""
+
+    cloud_every_s: float | None = Field(
+        None, gt=0, description="simulated-time interval of the cloud, s (null: every frame of this sink)"
+    )
+
+
+class TopicParams(SeriesCloudParams):
+    """Keys shared by the ROS 2 topic sinks (live ``ros2`` and recorded ``mcap``)."""
+
+    topic_prefix: str = Field("/mpsframe", description="topics are <prefix>/gauges and <prefix>/particles")
+    frame_id: str = Field("world", description="header.frame_id of the cloud")
+    clock: bool = Field(True, description="also publish /clock (rosgraph_msgs/Clock, simulated time)")
+
+
+def topic_names(params: TopicParams) -> dict[str, str]:
+    """``{"gauges": ..., "particles": ..., "clock": ...}`` for a prefix."""
+    prefix = "/" + params.topic_prefix.strip("/")
+    prefix = "" if prefix == "/" else prefix
+    return {"gauges": f"{prefix}/gauges", "particles": f"{prefix}/particles", "clock": "/clock"}
+
+
+class CloudSchedule:
+    """Decides whether a frame also carries the cloud (``cloud_every_s``)."""
+
+    def __init__(self, every_s: float | None):
+        self.every_s = every_s
+        self._next = 0.0
+
+    def due(self, t: float, eps: float = 1e-9) -> bool:
+        if self.every_s is None:
+            return True
+        if t + eps >= self._next:
+            while self._next <= t + eps:
+                self._next += self.every_s
+            return True
+        return False
+
+
+# -- cloud layout ---------------------------------------------------------------------
+def as_xyz(a: np.ndarray) -> np.ndarray:
+    """(N, D) -> (N, 3) float32; a 2D (x, vertical) pair becomes (x, vertical, 0)."""
+    a = np.asarray(a)
+    if a.ndim != 2 or a.shape[1] not in (2, 3):
+        raise ValueError(f"expected an (N, 2) or (N, 3) array, got shape {a.shape}")
+    out = np.zeros((a.shape[0], 3), np.float32)
+    out[:, : a.shape[1]] = a
+    return out
+
+
+def type_mask(types: np.ndarray, wanted: Sequence[str]) -> np.ndarray | None:
+    """Boolean mask of the particles whose type is in ``wanted`` (None: all are)."""
+    codes = sorted(TYPE_NAMES[w] for w in set(wanted))
+    if codes == [0, 1, 2]:
+        return None
+    return np.isin(types, codes)
+
+
+def select(fields: Mapping[str, np.ndarray], mask: np.ndarray | None) -> dict[str, np.ndarray]:
+    """The cloud arrays (x, v, p, type) of the selected particles."""
+    names = ("x", "v", "p", "type")
+    if mask is None:
+        return {k: fields[k] for k in names}
+    return {k: fields[k][mask] for k in names}
+
+
+class CloudPacker:
+    """Packs x, v, p, type into the PointCloud2 byte layout, in a reused ``array('B')``.
+
+    An ``array('B')`` is what both rclpy (one block copy, no per-element check) and
+    the mcap_ros2 encoder (one ``tobytes``) take on their fast path.  The buffer is reused
+    while N is unchanged; publish/encode copy it synchronously, so that is safe.
+    """
+
+    def __init__(self) -> None:
+        self._buf: array.array | None = None
+        self._f32: np.ndarray | None = None
+
+    def pack(self, x: np.ndarray, v: np.ndarray, p: np.ndarray, types: np.ndarray) -> array.array:
+        n, d = len(p), x.shape[1]
+        if self._f32 is None or len(self._f32) != n or self._dim != d:
+            self._f32 = self._u8 = None  # release the old buffer's exports
+            self._buf = array.array("B", bytes(n * POINT_STEP))  # zeroed: z, vz (2D) and padding
+            self._f32 = np.frombuffer(self._buf, dtype="<f4").reshape(n, POINT_STEP // 4)
+            self._u8 = self._f32.view(np.uint8).reshape(n, POINT_STEP)
+            self._dim = d
+        # four block copies (one per quantity) beat eight per-field ones by ~1.5x
+        self._f32[:, 0:d] = x
+        self._f32[:, 3:3 + d] = v
+        self._f32[:, 6] = p
+        self._u8[:, 28] = types
+        return self._buf
+
+
+def point_fields() -> list[dict[str, Any]]:
+    """The PointField list (as dicts) of the cloud layout."""
+    out = [{"name": n, "offset": 4 * i, "datatype": FLOAT32, "count": 1} for i, n in enumerate(CLOUD_FLOAT_FIELDS)]
+    out.append({"name": "type", "offset": 28, "datatype": UINT8, "count": 1})
+    return out
+
+
+def stamp(t: float) -> dict[str, int]:
+    """Simulated time in s -> builtin_interfaces/Time fields."""
+    ns = time_ns(t)
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+def time_ns(t: float) -> int:
+    return int(round(t * 1e9))
+
+
+def cloud_dict(t: float, frame_id: str, data: array.array | bytes, width: int) -> dict[str, Any]:
+    """A PointCloud2 as a plain dict (for the mcap_ros2 encoder)."""
+    return {
+        "header": {"stamp": stamp(t), "frame_id": frame_id},
+        "height": 1,
+        "width": width,
+        "fields": point_fields(),
+        "is_bigendian": False,
+        "point_step": POINT_STEP,
+        "row_step": POINT_STEP * width,
+        "data": data,
+        "is_dense": True,
+    }
+
+
+def gauge_label(names: Sequence[str]) -> str:
+    return ",".join(names)
+
+
+def gauges_dict(values: np.ndarray, names: Sequence[str]) -> dict[str, Any]:
+    """A Float32MultiArray as a plain dict: one dimension labelled with the names."""
+    vals = np.asarray(values, np.float32)
+    return {
+        "layout": {
+            "dim": [{"label": gauge_label(names), "size": len(vals), "stride": len(vals)}],
+            "data_offset": 0,
+        },
+        "data": vals.tolist(),
+    }
+
+
+def clock_dict(t: float) -> dict[str, Any]:
+    return {"clock": stamp(t)}
+
+
+# -- decoding (tests, export) ---------------------------------------------------------
+_NP_TYPES = {1: "i1", 2: "u1", 3: "<i2", 4: "<u2", 5: "<i4", 6: "<u4", 7: "<f4", 8: "<f8"}
+
+
+def decode_cloud(msg: Any) -> dict[str, np.ndarray]:
+    """Fields of a decoded PointCloud2 (rclpy or mcap_ros2 object) as numpy arrays.
+
+    Works for any little-endian cloud; missing fields are absent from the result.
+    """
+    n = int(msg.width) * int(msg.height)
+    fields = [(f.name, _NP_TYPES[f.datatype], f.offset) for f in msg.fields if f.count == 1]
+    dt = np.dtype({"names": [f[0] for f in fields], "formats": [f[1] for f in fields],
+                   "offsets": [f[2] for f in fields], "itemsize": int(msg.point_step)})
+    raw = np.frombuffer(bytes(msg.data), dtype=np.uint8)[: n * int(msg.point_step)]
+    rec = raw.view(dt) if n else np.zeros(0, dt)
+    return {name: np.array(rec[name]) for name in dt.names}
+
+
+def cloud_time(msg: Any) -> float:
+    """header.stamp of a decoded message in s."""
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def gauge_names_of(msg: Any) -> list[str]:
+    """Gauge names from a decoded Float32MultiArray (the label convention above)."""
+    dims = list(msg.layout.dim)
+    if len(dims) == 1 and dims[0].label and len(dims[0].label.split(",")) == len(msg.data):
+        return dims[0].label.split(",")
+    return [f"g{i}" for i in range(len(msg.data))]

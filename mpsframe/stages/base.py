@@ -1,0 +1,73 @@
+"""What every stage kind looks like: a name, a parameter model, and a builder.
+
+A stage class carries ``name`` (stable snake-case), ``Params`` (pydantic, unknown keys
+forbidden, descriptions with units), the fields it ``reads`` and ``writes``, and
+``build(ctx)`` returning the callable the assembled step runs once per step.  Compiled
+numba functions are passed to the core kernels as arguments, which keeps numba's
+on-disk cache effective (DESIGN §3).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar, NamedTuple
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+
+class StageParams(BaseModel):
+    """Base of every stage's parameters: unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+@dataclass(frozen=True)
+class BuildContext:
+    """Scene constants a stage may close over (SI units).
+
+    ``re_n``, ``re_grad``, ``re_lap``: influence radii (m) of number density, gradient
+    and Laplacian; ``n0*``: lattice number densities at those radii (eq. 5);
+    ``lam``: lambda of eq. (7) at ``re_lap`` (m^2); ``kernel``: the compiled
+    ``W(r, re)`` (None while the kernel itself is being built).
+    """
+
+    dim: int
+    l0: float
+    rho: float
+    nu: float
+    gravity: np.ndarray
+    re_n: float
+    re_grad: float
+    re_lap: float
+    kernel: Callable | None = None
+    n0: float = float("nan")
+    n0_grad: float = float("nan")
+    n0_lap: float = float("nan")
+    lam: float = float("nan")
+
+
+class Stage:
+    """Base class of all stages (see the module docstring)."""
+
+    kind: ClassVar[str]
+    name: ClassVar[str]
+    Params: ClassVar[type[StageParams]] = StageParams
+    reads: ClassVar[tuple[str, ...]] = ()
+    writes: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, params: StageParams | None = None):
+        self.params = params if params is not None else self.Params()
+
+    def build(self, ctx: BuildContext) -> Any:
+        raise NotImplementedError
+
+    def fields_read(self) -> tuple[str, ...]:
+        """Fields read by this configured instance (may depend on its params)."""
+        return self.reads
+
+
+class SolveResult(NamedTuple):
+    x: np.ndarray
+    iterations: int
+    residual: float  # relative residual |b - A x| / |b|
+    converged: bool

@@ -1,0 +1,37 @@
+"""Pairwise collision of approaching particles closer than ``distance`` * l0
+(Koshizuka et al.'s MPS collision model); see :mod:`mpsframe.core.collision`.
+
+Usage: ``collision: {type: pairwise, distance: 0.5, restitution: 0.2}``.
+"""
+from __future__ import annotations
+
+from pydantic import Field
+
+from mpsframe.core.collision import collision_velocity_change
+from mpsframe.core.integrate import correct
+from mpsframe.stages.base import BuildContext, Stage, StageParams
+from mpsframe.stages.registry import register
+
+
+class PairwiseParams(StageParams):
+    distance: float = Field(0.5, gt=0, le=1, description="collision distance as a fraction of l0 (1)")
+    restitution: float = Field(0.2, ge=0, le=1, description="coefficient of restitution (1)")
+
+
+@register
+class Pairwise(Stage):
+    kind = "collision"
+    name = "pairwise"
+    Params = PairwiseParams
+    reads = ("x", "v", "type")
+    writes = ("dv",)
+
+    def build(self, ctx: BuildContext):
+        dist = self.params.distance * ctx.l0
+        e = self.params.restitution
+
+        def collide(state, nbrs, dt):
+            collision_velocity_change(state["x"], state["v"], state["type"], nbrs.start, nbrs.index, dist, e, state["dv"])
+            correct(state["x"], state["v"], state["type"], state["dv"], dt)
+
+        return collide

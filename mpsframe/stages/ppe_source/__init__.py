@@ -1,0 +1,1 @@
+"""Built-in ppe source stages."""

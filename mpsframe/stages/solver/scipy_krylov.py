@@ -1,0 +1,67 @@
+"""Krylov solvers of scipy for the PPE: conjugate gradients and BiCGSTAB.
+
+CG suits the symmetric positive definite PPE matrix; BiCGSTAB also handles the
+non-symmetric matrices some plugins produce.  The optional Jacobi preconditioner
+divides by the diagonal.  A solve that does not reach ``rtol`` within ``maxiter`` is
+reported as not converged (the run then stops), never silently accepted.
+Usage: ``solver: {type: cg, rtol: 1.0e-8, maxiter: 2000, preconditioner: jacobi}``.
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from pydantic import Field
+
+from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams
+from mpsframe.stages.registry import register
+
+
+class KrylovParams(StageParams):
+    rtol: float = Field(1e-8, gt=0, lt=1, description="relative residual |b - A x| / |b| to reach (1)")
+    maxiter: int = Field(2000, gt=0, description="iteration cap")
+    preconditioner: Literal["none", "jacobi"] = Field("jacobi", description="left preconditioner")
+
+
+def relative_residual(A, x, b) -> float:
+    nb = float(np.linalg.norm(b))
+    r = float(np.linalg.norm(b - A @ x))
+    return r / nb if nb > 0 else r
+
+
+def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray) -> SolveResult:
+    if b.size == 0:
+        return SolveResult(b.copy(), 0, 0.0, True)
+    M = None
+    if params.preconditioner == "jacobi":
+        inv_diag = 1.0 / A.diagonal()
+        M = spla.LinearOperator(A.shape, matvec=lambda r: inv_diag * r, dtype=np.float64)
+    count = [0]
+
+    def tick(_):
+        count[0] += 1
+
+    x, info = method(A, b, x0=x0, rtol=params.rtol, atol=0.0, maxiter=params.maxiter, M=M, callback=tick)
+    return SolveResult(x, count[0], relative_residual(A, x, b), info == 0)
+
+
+@register
+class ConjugateGradient(Stage):
+    kind = "solver"
+    name = "cg"
+    Params = KrylovParams
+
+    def build(self, ctx: BuildContext):
+        return lambda A, b, x0: _krylov_solve(spla.cg, self.params, A, b, x0)
+
+
+@register
+class BiCGSTAB(Stage):
+    kind = "solver"
+    name = "bicgstab"
+    Params = KrylovParams
+
+    def build(self, ctx: BuildContext):
+        return lambda A, b, x0: _krylov_solve(spla.bicgstab, self.params, A, b, x0)

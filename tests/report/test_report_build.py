@@ -1,0 +1,99 @@
+"""`make_report` on synthetic 2D/3D run directories: files, metrics, partial records."""
+import csv
+
+import numpy as np
+import pytest
+import yaml
+
+from mpsframe.config.report import ReportConfig
+from mpsframe.report.build import make_report
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _rows(path):
+    with open(path) as fh:
+        return {r["gauge"]: r for r in csv.DictReader(fh)}
+
+
+def _assert_pngs(out, names):
+    for n in names:
+        assert (out / n).read_bytes()[:8] == PNG, n
+
+
+def test_2d_completed_run(run2d, gauge_shift_s):
+    logs = []
+    res = make_report(run2d, log=logs.append)
+    out = run2d / "report"
+    _assert_pngs(out, ["gauges.png", "free_surface.png"])
+    assert not res.partial and not any("PARTIAL" in m for m in logs)
+    rows = _rows(out / "metrics.csv")
+    assert float(rows["P1"]["arrival_error_s"]) == pytest.approx(gauge_shift_s, abs=0.011)
+    assert float(rows["P1"]["arrival_meas_s"]) == pytest.approx(1.34)
+    assert float(rows["P4"]["arrival_meas_s"]) == pytest.approx(7.43)  # above the 0.15 m pool
+    assert rows["Pfree"]["reference"] == "" and rows["Pfree"]["nrms"] == ""
+    md = (out / "metrics.md").read_text()
+    assert "partial" not in md.lower() and "Hiver" in md and "| P1 |" in md
+    # The requested 3.3 s has no snapshot: the nearest (4.0 s) is used and said so.
+    assert any("requested t = 3.3 s -> snapshot t = 4.0000 s" in m for m in logs)
+
+
+def test_2d_stopped_run_is_marked_partial(run2d_stopped, tmp_path, gauge_shift_s):
+    logs = []
+    res = make_report(run2d_stopped, out_dir=tmp_path / "elsewhere", log=logs.append)
+    out = tmp_path / "elsewhere"
+    assert res.partial and not (run2d_stopped / "report").exists()
+    _assert_pngs(out, ["gauges.png", "free_surface.png"])
+    assert "partial" in logs[0].lower()
+    assert "PARTIAL record" in (out / "metrics.md").read_text()
+    rows = _rows(out / "metrics.csv")
+    assert float(rows["P1"]["overlap_end_s"]) == pytest.approx(10.0)
+    assert float(rows["P1"]["arrival_error_s"]) == pytest.approx(gauge_shift_s, abs=0.011)
+
+
+def test_3d_completed_run(run3d):
+    logs = []
+    res = make_report(run3d, log=logs.append)
+    out = run3d / "report"
+    _assert_pngs(out, ["gauges.png", "centreline_profile.png", "speed_map.png"])
+    assert not res.partial
+    with open(out / "centreline_profile.csv") as fh:
+        prof = list(csv.DictReader(fh))
+    depth = np.array([float(r["depth_m"]) for r in prof])
+    assert len({r["t_snapshot_s"] for r in prof}) == 2
+    assert np.allclose(depth, 0.1, atol=0.005)  # the synthetic slab is 0.1 m deep
+    rows = _rows(out / "metrics.csv")
+    assert rows["G6"]["nrms"] and float(rows["G6"]["nrms"]) == pytest.approx(0.0)  # copy of the data
+    md = (out / "metrics.md").read_text()
+    assert "Soares-Frazao" in md and "dropped" in md
+    assert any("speed map: requested t = 1 s -> snapshot t = 1.0000 s" in m for m in logs)
+
+
+def test_3d_killed_run_without_summary_is_partial(run3d_killed):
+    logs = []
+    res = make_report(run3d_killed, log=logs.append)
+    assert res.partial and "summary.json" in logs[0]
+    assert "PARTIAL" in (run3d_killed / "report" / "metrics.md").read_text()
+    assert any("beyond the end of the record" in m for m in logs)  # 2.3 s requested, ran to 1.5 s
+    _assert_pngs(run3d_killed / "report", ["gauges.png", "centreline_profile.png", "speed_map.png"])
+
+
+def test_defaults_without_report_section_or_snapshots(run3d):
+    cfg = yaml.safe_load((run3d / "config.resolved.yaml").read_text())
+    del cfg["report"], cfg["numerics"]
+    (run3d / "config.resolved.yaml").write_text(yaml.safe_dump(cfg))
+    logs = []
+    make_report(run3d, log=logs.append)
+    assert any("l0 missing" in m for m in logs) and any("centreline not set" in m for m in logs)
+    assert (run3d / "report" / "speed_map.png").is_file()
+
+
+def test_report_config_defaults_and_strictness():
+    c = ReportConfig()
+    assert c.gauge_threshold_m == 0.01 and c.profile_times is None and c.level_estimator == "volume"
+    with pytest.raises(ValueError):
+        ReportConfig(unknown=1)
+    with pytest.raises(ValueError):
+        ReportConfig(speed_map={"region": [[1.0, 0.0], [0.0, 1.0]]})
+    with pytest.raises(ValueError):
+        ReportConfig(centreline=[[0.0, 0.0]])

@@ -1,0 +1,48 @@
+"""`mpsframe report` through argparse: exit codes and a clear one-paragraph error."""
+import argparse
+
+import yaml
+
+from mpsframe.report.cli_commands import register_commands
+
+
+def _run(argv):
+    parser = argparse.ArgumentParser(prog="mpsframe")
+    register_commands(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+def _one_paragraph(err):
+    assert "Traceback" not in err and err.startswith("mpsframe report: error:")
+    assert err.strip().count("\n") == 0
+
+
+def test_missing_directory(tmp_path, capsys):
+    assert _run(["report", str(tmp_path / "nope")]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "does not exist" in err
+
+
+def test_directory_that_is_not_a_run(tmp_path, capsys):
+    assert _run(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "config.resolved.yaml" in err
+
+
+def test_invalid_report_section(run2d, capsys):
+    cfg = yaml.safe_load((run2d / "config.resolved.yaml").read_text())
+    cfg["report"] = {"profile_time": [1.0]}
+    (run2d / "config.resolved.yaml").write_text(yaml.safe_dump(cfg))
+    assert _run(["report", str(run2d)]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "report.profile_time" in err
+
+
+def test_stopped_run_succeeds_and_says_partial(run2d_stopped, tmp_path, capsys):
+    assert _run(["report", str(run2d_stopped), "--out", str(tmp_path / "r")]) == 0
+    assert "PARTIAL" in capsys.readouterr().out
+    assert (tmp_path / "r" / "metrics.md").is_file()

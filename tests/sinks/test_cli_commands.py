@@ -1,0 +1,90 @@
+"""replay/export errors: one clear paragraph on stderr, non-zero exit, no traceback."""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+
+import pytest
+
+from mpsframe.sinks.cli_commands import main, register_commands
+
+from _procs import subprocess_env
+
+
+def test_register_commands_sets_func():
+    parser = argparse.ArgumentParser()
+    register_commands(parser.add_subparsers(dest="command"))
+    a = parser.parse_args(["replay", "x.mcap", "--rate", "2", "--topics", "/a", "/b"])
+    assert callable(a.func) and a.rate == 2.0 and a.topics == ["/a", "/b"]
+    b = parser.parse_args(["export", "x.mcap", "--rrd", "y.rrd"])
+    assert callable(b.func) and str(b.rrd) == "y.rrd"
+    with pytest.raises(SystemExit):
+        parser.parse_args(["replay", "x.mcap", "--rate", "-1"])
+
+
+@pytest.mark.parametrize("command", ["replay", "export"])
+def test_missing_file(tmp_path, capsys, command):
+    missing = tmp_path / "nope.mcap"
+    assert main([command, str(missing)]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "no such file" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("command", ["replay", "export"])
+def test_not_an_mcap(tmp_path, capsys, command):
+    bad = tmp_path / "bad.mcap"
+    bad.write_text("hello, not a recording\n")
+    assert main([command, str(bad)]) == 1
+    err = " ".join(capsys.readouterr().err.split())
+    assert "not an MCAP file" in err and "Traceback" not in err
+
+
+def test_replay_without_ros_says_how_to_install(tmp_path):
+    """With rclpy hidden, replay explains the install instead of crashing."""
+    import _synth as S
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    pytest.importorskip("mcap_ros2")
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, 10), [S.frame(0, 10, 2)])
+    code = ("import sys; sys.modules['rclpy'] = None\n"
+            "from mpsframe.sinks.cli_commands import main\n"
+            f"sys.exit(main(['replay', {str(tmp_path / 'run.mcap')!r}]))\n")
+    r = subprocess.run([sys.executable, "-c", code], env=subprocess_env(drop=("RMW_IMPLEMENTATION",)),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1, r.stderr
+    assert ".[ros]" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bad_rmw_is_refused_before_importing_rclpy(tmp_path):
+    """A foreign RMW_IMPLEMENTATION must give SinkUnavailable, not exit(102)."""
+    code = ("from mpsframe.sinks.ros2 import Ros2Sink\n"
+            "from mpsframe.sinks.base import SinkUnavailable\n"
+            "try:\n    Ros2Sink.check_available()\nexcept SinkUnavailable as e:\n    print('UNAVAILABLE', e)\n")
+    r = subprocess.run([sys.executable, "-c", code], env=subprocess_env({"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"}),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "UNAVAILABLE" in r.stdout and "rmw_fastrtps_cpp" in r.stdout
+
+
+def test_modules_import_without_optional_dependencies():
+    """Every sink module imports with rclpy, mcap and rerun missing; check_available
+    then names the extra to install."""
+    code = (
+        "import sys\n"
+        "for m in ('rclpy', 'mcap', 'mcap_ros2', 'rerun', 'rosbags', 'std_msgs', 'sensor_msgs'):\n"
+        "    sys.modules[m] = None\n"
+        "import importlib.util\n"
+        "real = importlib.util.find_spec\n"
+        "importlib.util.find_spec = lambda n, *a: None if n.split('.')[0] in ('rclpy','mcap','mcap_ros2','rerun') else real(n, *a)\n"
+        "from mpsframe.sinks.base import SinkUnavailable\n"
+        "import mpsframe.sinks.replay, mpsframe.sinks.export, mpsframe.sinks.cli_commands, mpsframe.sinks.vtk\n"
+        "from mpsframe.sinks.ros2 import Ros2Sink\n"
+        "from mpsframe.sinks.mcap_sink import McapSink\n"
+        "from mpsframe.sinks.rerun_sink import RerunSink\n"
+        "for cls, extra in ((Ros2Sink, '.[ros]'), (McapSink, '.[record]'), (RerunSink, '.[record]')):\n"
+        "    try:\n        cls.check_available()\n    except SinkUnavailable as e:\n"
+        "        assert extra in str(e), e\n    else:\n        raise SystemExit(f'{cls.name} claims to be available')\n"
+        "print('OK')\n")
+    r = subprocess.run([sys.executable, "-c", code], env=subprocess_env(drop=("RMW_IMPLEMENTATION",)),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "OK" in r.stdout, r.stderr

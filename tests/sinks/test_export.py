@@ -1,0 +1,41 @@
+"""export: an .mcap recording converted to .rrd keeps every frame and gauge sample."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mpsframe.sinks.cli_commands import main
+from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+import _synth as S
+from _rrd import column, read_rrd, sim_times
+
+pytest.importorskip("rerun")
+pytest.importorskip("mcap_ros2")
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_export_has_same_frames(tmp_path, dim, capsys):
+    n, n_frames = 3000, 7
+    frames = [S.frame(i, n, dim) for i in range(n_frames)]
+    refs = {"G4": (np.array([0.0, 0.03]), np.array([0.1, 0.2]))}
+    S.drive(McapSink(McapParams(cloud_every_s=2 * S.DT)), S.run_info(tmp_path, dim, n, refs=refs), frames,
+            summary={"status": "completed"})
+    out = tmp_path / "out.rrd"
+    assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(out)]) == 0
+    assert "4 clouds" in capsys.readouterr().out
+
+    ent = read_rrd(out)
+    clouds = ent["/particles"]
+    positions = column(clouds, "Points3D:positions")
+    cloud_frames = frames[::2]
+    assert len(positions) == len(cloud_frames) == 4
+    np.testing.assert_allclose(sim_times(clouds), [f.t for f in cloud_frames], atol=1e-9)
+    for fr, pos in zip(cloud_frames, positions):
+        want = S.expected_cloud(fr.fields)
+        np.testing.assert_array_equal(np.array(pos, np.float32)[:, 1], want["y"].astype(np.float32))
+    for j, g in enumerate(S.GAUGES):
+        vals = [v[0] for v in column(ent[f"/gauges/{g}"], "Scalars:scalars")]
+        np.testing.assert_allclose(vals, [np.float32(f.fields["gauges"][j]) for f in frames])
+        np.testing.assert_allclose(sim_times(ent[f"/gauges/{g}"]), [f.t for f in frames], atol=1e-9)
+    np.testing.assert_allclose([v[0] for v in column(ent["/gauges/G4/measured"], "Scalars:scalars")], [0.1, 0.2])

@@ -1,0 +1,64 @@
+"""replay: a recording republished live, received in order by another process."""
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from mpsframe.sinks.cli_commands import main
+from mpsframe.sinks.mcap_sink import McapParams, McapSink, iter_messages
+from mpsframe.sinks.ros2 import ros_unavailable_reason
+
+import _synth as S
+
+REASON = ros_unavailable_reason()
+pytestmark = pytest.mark.skipif(REASON is not None, reason=f"ROS 2 unavailable: {REASON}")
+
+
+def test_replay_republishes_in_order_with_clock(listener, tmp_path, capsys):
+    from mpsframe.sinks import ros_messages as rm
+
+    n, n_frames, rate = 2000, 10, 0.5  # 0.09 s of simulated time played over 0.18 s
+    frames = [S.frame(i, n, 2) for i in range(n_frames)]
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, n), frames)
+    rec = tmp_path / "run.mcap"
+    recorded = [(c.topic, bytes(m.data)) for _, c, m in iter_messages(rec)]
+
+    lst = listener({
+        "/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, n_frames),
+        "/mpsframe/particles": (rm.POINTCLOUD2, n_frames),
+        "/clock": (rm.CLOCK, n_frames),
+    })
+    t0 = time.monotonic()
+    assert main(["replay", str(rec), "--rate", str(rate), "--wait-subscribers", "15", "--delay", "0.3",
+                 "--depth", "20"]) == 0
+    elapsed = time.monotonic() - t0
+    assert f"replayed {3 * n_frames} messages" in capsys.readouterr().out
+    assert elapsed >= (n_frames - 1) * S.DT / rate  # the recorded timing, scaled by the rate
+
+    res = lst.result()
+    assert not res["timed_out"]
+    got = [(topic, data) for topic, _, data in res["messages"]]
+    for topic in ("/clock", "/mpsframe/gauges", "/mpsframe/particles"):
+        # every message, in the recorded order, with the recorded CDR bytes (the DDS
+        # payload may carry up to 3 zero bytes of alignment padding at its end)
+        mine = [d for t, d in got if t == topic]
+        theirs = [d for t, d in recorded if t == topic]
+        assert len(mine) == len(theirs) == n_frames
+        for r, d in zip(mine, theirs):
+            assert r[: len(d)] == d and len(r) - len(d) < 4 and not any(r[len(d):])
+    # the three topics interleave by time: message k of each arrives in frame order
+    recv_t = {t: [rt for tp, rt, _ in res["messages"] if tp == t] for t in ("/clock", "/mpsframe/particles")}
+    assert all(b > a for a, b in zip(recv_t["/clock"][:-1], recv_t["/mpsframe/particles"][1:]))
+
+
+def test_replay_topic_filter_keeps_clock(listener, tmp_path):
+    from mpsframe.sinks import ros_messages as rm
+    from mpsframe.sinks.replay import replay
+
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 3, 500), [S.frame(i, 500, 3) for i in range(4)])
+    lst = listener({"/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, 4), "/clock": (rm.CLOCK, 4)})
+    sent = replay(tmp_path / "run.mcap", rate=0, topics=["/mpsframe/gauges"], wait_for_subscribers_s=15,
+                  delay_s=0.3, log=lambda s: None)
+    assert sent == {"/mpsframe/gauges": 4, "/clock": 4}
+    assert not lst.result()["timed_out"]
