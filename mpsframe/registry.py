@@ -12,6 +12,7 @@ import importlib
 import importlib.metadata
 import importlib.util
 import sys
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Generic, TypeVar
@@ -123,7 +124,8 @@ def load_plugin_file(path: Path) -> Any:
         return _loaded_files[path]
     if not path.is_file():
         raise RegistryError(f"plugin file {path} does not exist")
-    mod_name = f"mpsframe_plugin_{path.stem}_{abs(hash(str(path))) % 10**8}"
+    # a name stable across processes, so numba's cache can find the plugin's functions
+    mod_name = f"mpsframe_plugin_{path.stem}_{zlib.crc32(str(path).encode()):08x}"
     spec = importlib.util.spec_from_file_location(mod_name, path)
     if spec is None or spec.loader is None:
         raise RegistryError(f"plugin file {path} cannot be imported")

@@ -150,7 +150,7 @@ def build_simulation(res: Resolved) -> Simulation:
     kernel = res.stages["kernel"].build(scene_context(res))
     ctx = scene_context(res, kernel)
     particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers)
-    state = ParticleState.from_arrays(particles.x, particles.type, particles.v)
+    state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal)
     sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
     sim.phases = _assemble_phases(sim)
     for ph in sim.phases:
@@ -229,14 +229,14 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     def ppe_matrix(dt):
         rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
         indptr, indices, data, rhs = assemble_ppe(
-            st["x"], st["type"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
-            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"],
+            st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt,
         )
         system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
         system["b"] = rhs
         system["rows"] = particle_of_row
 
-    phases.append(Phase("ppe_matrix", ppe_matrix, ("x", "type", "surface", "source")))
+    phases.append(Phase("ppe_matrix", ppe_matrix, ("x", "v", "type", "normal", "surface", "source")))
 
     def ppe_solve(dt):
         A, b, rows = system["A"], system["b"], system["rows"]
@@ -253,7 +253,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         scatter_pressure(result.x, row_of, num.clamp_negative_pressure, st["p"])
 
     phases.append(Phase("ppe_solve", ppe_solve, (), ("p",)))
-    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.nbrs), stages["gradient"].fields_read(), stages["gradient"].writes))
+    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.nbrs, dt), stages["gradient"].fields_read(), stages["gradient"].writes))
 
     def pressure_correct(dt):
         pressure_velocity_change(st["grad_p"], st["type"], ctx.rho, dt, st["dv"])  # eq. (11)

@@ -204,7 +204,30 @@ def _choice(name: str):
     return Field(default_factory=lambda: StageChoice(type=name))
 
 
+STAGE_DEFAULTS = {
+    "kernel": "singularity_free",
+    "free_surface": "asymmetry",
+    "ppe_source": "mixed",
+    "gradient": "conservative",
+    "solver": "cg",
+    "collision": "none",
+}
+
+
 class Stages(Strict):
+    """The stage chosen for each slot; a slot given without ``type`` keeps the default
+    method and takes the other keys as its parameters."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_types(cls, data):
+        if isinstance(data, dict):
+            data = dict(data)
+            for slot, value in data.items():
+                if isinstance(value, dict) and "type" not in value and slot in STAGE_DEFAULTS:
+                    data[slot] = {"type": STAGE_DEFAULTS[slot], **value}
+        return data
+
     kernel: StageChoice = _choice("singularity_free")
     free_surface: StageChoice = _choice("asymmetry")
     ppe_source: StageChoice = _choice("mixed")
@@ -220,8 +243,8 @@ class Numerics(Strict):
     re_number_density: float = Field(2.1, gt=1, description="influence radius of n (eq. 5) and free surface, in l0")
     re_gradient: float = Field(2.1, gt=1, description="influence radius of the gradient (eq. 4) and divergence, in l0")
     re_laplacian: float | None = Field(None, gt=1, description="influence radius of the Laplacian (eq. 6), in l0; default 4.0 in 2D, 3.1 in 3D")
-    wall_layers: int | None = Field(None, ge=1, description="wall particle layers in the PPE; default floor(re_gradient)")
-    dummy_layers: int | None = Field(None, ge=0, description="outer layers for number density only; default floor(re_number_density)")
+    wall_layers: int | None = Field(None, ge=1, description="wall particle layers inside solids; default floor of the largest influence radius")
+    dummy_layers: int = Field(0, ge=0, description="extra outer layers (type dummy) beyond the wall layers")
     compressibility: float = Field(1e-9, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
     clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")
     stages: Stages = Field(default_factory=Stages)
@@ -281,7 +304,5 @@ class Config(Strict):
         if n.re_laplacian is None:
             n.re_laplacian = 4.0 if d == 2 else 3.1
         if n.wall_layers is None:
-            n.wall_layers = max(1, int(n.re_gradient + 1e-9))
-        if n.dummy_layers is None:
-            n.dummy_layers = int(n.re_number_density + 1e-9)
+            n.wall_layers = max(1, int(max(n.re_number_density, n.re_gradient, n.re_laplacian) + 1e-9))
         return self

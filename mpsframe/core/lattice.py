@@ -10,6 +10,9 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.types import Tuple
+
+from mpsframe.core.signatures import F1, F2, F8, WEIGHT
 
 
 def stencil_offsets(dim: int, l0: float, re: float, half_space: bool = False) -> np.ndarray:
@@ -27,7 +30,7 @@ def stencil_offsets(dim: int, l0: float, re: float, half_space: bool = False) ->
     return off[keep]
 
 
-@njit(cache=True)
+@njit(Tuple((F8, F8, F1))(F2, WEIGHT, F8), cache=True)
 def _sums(offsets, weight, re):
     n = 0.0
     r2w = 0.0

@@ -11,8 +11,10 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.types import void
 
-from mpsframe.core.fields import DUMMY, FLUID
+from mpsframe.core.fields import FLUID
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
 
 
 @njit(cache=True, inline="always")
@@ -24,7 +26,7 @@ def distance2(x, i, j):
     return s
 
 
-@njit(cache=True, parallel=True)
+@njit(void(F2, I64, I32, WEIGHT, F8, F1), cache=True, parallel=True)
 def compute_number_density(x, nbr_start, nbr_index, weight, re, out):
     """n_i = sum_j W(|r_j - r_i|) over all neighbours — SPEC eq. (5)."""
     re2 = re * re
@@ -38,7 +40,7 @@ def compute_number_density(x, nbr_start, nbr_index, weight, re, out):
         out[i] = s
 
 
-@njit(cache=True, parallel=True)
+@njit(void(F2, F2, I1, I64, I32, WEIGHT, F8, F8, F2), cache=True, parallel=True)
 def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out):
     """<lap u>_i = coef * sum_j (u_j - u_i) W, coef = 2D/(n0 lambda) — SPEC eq. (6).
 
@@ -63,22 +65,22 @@ def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, weight, re, coef
             out[i, d] *= coef
 
 
-@njit(cache=True, parallel=True)
+@njit(void(F2, F2, I1, I64, I32, WEIGHT, F8, F8, F1), cache=True, parallel=True)
 def compute_divergence(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out):
     """<div u>_i = coef * sum_j (u_j - u_i).(r_j - r_i)/|r_ij|^2 W, coef = D/n0.
 
-    The gradient-type divergence model used in the mixed PPE source, SPEC eq. (13);
-    dummy particles are skipped (they carry no PPE unknown), walls count with u = 0.
-    Evaluated for fluid and wall particles; dummies get 0.
+    The gradient-type divergence model used in the mixed PPE source, SPEC eq. (13),
+    over fluid neighbours only: the walls act through the pressure boundary condition
+    (:mod:`mpsframe.core.boundary`), not through the source.  Non-fluid rows get 0.
     """
     re2 = re * re
     dim = x.shape[1]
     for i in prange(x.shape[0]):
         s = 0.0
-        if ptype[i] != DUMMY:
+        if ptype[i] == FLUID:
             for k in range(nbr_start[i], nbr_start[i + 1]):
                 j = nbr_index[k]
-                if ptype[j] == DUMMY:
+                if ptype[j] != FLUID:
                     continue
                 r2 = distance2(x, i, j)
                 if r2 < re2 and r2 > 0.0:
@@ -90,7 +92,7 @@ def compute_divergence(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out)
         out[i] = coef * s
 
 
-@njit(cache=True, parallel=True)
+@njit(void(F2, I64, I32, WEIGHT, F8, F8, F2), cache=True, parallel=True)
 def compute_asymmetry(x, nbr_start, nbr_index, weight, re, coef, out):
     """F_i = coef * sum_j (r_i - r_j)/|r_ij| W, coef = D/n0 — SPEC eq. (15).
 

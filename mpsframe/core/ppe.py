@@ -1,14 +1,14 @@
 """Assembly of the pressure Poisson equation as a CSR matrix — SPEC eq. (6), (10), (13).
 
-Unknowns are the fluid and wall particles that are not on the free surface (P = 0
-there, a Dirichlet condition).  Dummy particles carry no unknown and are left out of
-the Laplacian sum (a zero-normal-gradient approximation beyond the wall layers).
-The system is written as the SPD matrix
+Unknowns are the fluid particles that are not on the free surface (P = 0 there, a
+Dirichlet condition).  Wall particles carry no unknown: their pressure seen from a
+fluid particle i is P_i + b_ij (:mod:`mpsframe.core.boundary`), so they enter the
+Laplacian of row i as a known term.  The system is the SPD matrix
 
-    M_ii = c * sum_j W_ij + q,   M_ij = -c * W_ij,   rhs_i = -s_i
+    M_ii = c sum_{fluid j} W_ij + q,   M_ij = -c W_ij,   rhs_i = -s_i + c sum_{wall j} W_ij b_ij
 
 for ``lap P - q P = s`` with ``c = 2D/(n0 lambda)`` (eq. 6) and ``q = rho*alpha/dt^2``
-the quasi-compressibility that keeps M well posed for a fluid cluster without any
+the quasi-compressibility that keeps M well posed for a fluid cluster that has no
 surface particle.
 """
 from __future__ import annotations
@@ -17,9 +17,12 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.types import Tuple
 
-from mpsframe.core.fields import DUMMY
+from mpsframe.core.boundary import wall_pressure_offset
+from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
 
 
 @njit(cache=True)
@@ -28,7 +31,7 @@ def number_unknowns(ptype, surface, row_of):
     n = ptype.shape[0]
     rows = 0
     for i in range(n):
-        if ptype[i] != DUMMY and not surface[i]:
+        if ptype[i] == FLUID and not surface[i]:
             row_of[i] = rows
             rows += 1
         else:
@@ -40,8 +43,8 @@ def number_unknowns(ptype, surface, row_of):
     return rows, particle_of_row
 
 
-@njit(cache=True, parallel=True)
-def assemble_ppe(x, ptype, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source):
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8), cache=True, parallel=True)
+def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt):
     """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
     rows = particle_of_row.shape[0]
     re2 = re * re
@@ -64,21 +67,24 @@ def assemble_ppe(x, ptype, row_of, particle_of_row, nbr_start, nbr_index, weight
         i = particle_of_row[r]
         pos = counts[r] + 1
         diag = diag_extra
+        b = -source[i]
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            if ptype[j] == DUMMY:
-                continue
             r2 = distance2(x, i, j)
-            if r2 < re2:
-                w = coef * weight(math.sqrt(r2), re)
+            if r2 >= re2:
+                continue
+            w = coef * weight(math.sqrt(r2), re)
+            if ptype[j] == FLUID:
                 diag += w
                 if row_of[j] >= 0:
                     indices[pos] = row_of[j]
                     data[pos] = -w
                     pos += 1
+            else:
+                b += w * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
         indices[counts[r]] = r
         data[counts[r]] = diag
-        rhs[r] = -source[i]
+        rhs[r] = b
     return counts, indices, data, rhs
 
 

@@ -20,7 +20,7 @@ class ParticleState:
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
-    def from_arrays(cls, x: np.ndarray, ptype: np.ndarray, v: np.ndarray | None = None) -> "ParticleState":
+    def from_arrays(cls, x: np.ndarray, ptype: np.ndarray, v: np.ndarray | None = None, normal: np.ndarray | None = None) -> "ParticleState":
         x = np.ascontiguousarray(x, dtype=np.float64)
         n, dim = x.shape
         st = cls(dim)
@@ -28,6 +28,7 @@ class ParticleState:
         st.arrays["type"] = np.ascontiguousarray(ptype, dtype=np.int8)
         st.arrays["v"] = np.zeros((n, dim)) if v is None else np.ascontiguousarray(v, dtype=np.float64)
         st.arrays["p"] = np.zeros(n)
+        st.arrays["normal"] = np.zeros((n, dim)) if normal is None else np.ascontiguousarray(normal, dtype=np.float64)
         return st
 
     @property

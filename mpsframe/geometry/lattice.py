@@ -6,8 +6,10 @@ first fluid layer l0/2 outside, one l0 apart.  Each particle stands for one l0^D
 which makes particle counts equal to volume / l0^D.
 
 Inside solids, points within ``wall_layers`` l0 of the surface become wall particles
-(they take part in the PPE) and the next ``dummy_layers`` l0 become dummy particles
-(number density only); deeper points are dropped.  Fluid fills the fluid boxes outside
+and the next ``dummy_layers`` l0 dummy particles; deeper points are dropped.  Each
+wall and dummy particle carries the unit normal of the nearest solid surface
+(the gradient of the signed distance, pointing out of the solid), which the wall
+boundary model needs.  Fluid fills the fluid boxes outside
 every solid.  Walls may extend ``(wall_layers + dummy_layers) l0`` beyond the domain.
 """
 from __future__ import annotations
@@ -27,6 +29,7 @@ class ParticleSet:
     x: np.ndarray  # (N, D) m
     v: np.ndarray  # (N, D) m/s
     type: np.ndarray  # (N,) int8
+    normal: np.ndarray  # (N, D) unit outward normal of walls, 0 for fluid
 
     def counts(self) -> dict[str, int]:
         return {name: int((self.type == k).sum()) for k, name in ((FLUID, "fluid"), (WALL, "wall"), (DUMMY, "dummy"))}
@@ -81,4 +84,20 @@ def build_particles(scene: Scene, l0: float, wall_layers: int, dummy_layers: int
     v = np.concatenate(vs) if vs else np.zeros((0, d))
     ptype = np.concatenate(ts) if ts else np.zeros(0, np.int8)
     order = np.argsort(ptype, kind="stable")  # fluid first, then walls, then dummies
-    return ParticleSet(np.ascontiguousarray(x[order]), np.ascontiguousarray(v[order]), ptype[order])
+    x, v, ptype = x[order], v[order], ptype[order]
+    normal = np.zeros_like(x)
+    solid = ptype != FLUID
+    if solid.any():
+        normal[solid] = surface_normals(scene.solids, x[solid], 0.25 * l0)
+    return ParticleSet(np.ascontiguousarray(x), np.ascontiguousarray(v), ptype, normal)
+
+
+def surface_normals(solids, p: np.ndarray, h: float) -> np.ndarray:
+    """Unit gradient of the signed distance at points p (central differences of step h)."""
+    grad = np.zeros_like(p)
+    for k in range(p.shape[1]):
+        e = np.zeros(p.shape[1])
+        e[k] = h
+        grad[:, k] = (scene_distance(solids, p + e) - scene_distance(solids, p - e)) / (2 * h)
+    norm = np.linalg.norm(grad, axis=1, keepdims=True)
+    return np.where(norm > 1e-12, grad / np.maximum(norm, 1e-12), 0.0)

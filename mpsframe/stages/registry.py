@@ -11,7 +11,7 @@ _BUILTINS = {
     "kernel": ("mpsframe.stages.kernel.singularity_free", "mpsframe.stages.kernel.koshizuka", "mpsframe.stages.kernel.quadratic"),
     "free_surface": ("mpsframe.stages.free_surface.asymmetry", "mpsframe.stages.free_surface.number_density"),
     "ppe_source": ("mpsframe.stages.ppe_source.mixed", "mpsframe.stages.ppe_source.density"),
-    "gradient": ("mpsframe.stages.gradient.conservative", "mpsframe.stages.gradient.koshizuka", "mpsframe.stages.gradient.cmps_khayyer2008"),
+    "gradient": ("mpsframe.stages.gradient.conservative", "mpsframe.stages.gradient.koshizuka", "mpsframe.stages.gradient.corrected_khayyer2011"),
     "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg"),
     "collision": ("mpsframe.stages.collision.none", "mpsframe.stages.collision.pairwise"),
 }

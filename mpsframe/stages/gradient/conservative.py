@@ -10,15 +10,18 @@ from __future__ import annotations
 import math
 
 from numba import njit, prange
+from numba.types import void
 
-from mpsframe.core.fields import DUMMY, FLUID
+from mpsframe.core.boundary import pressure_seen
+from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
 
 
-@njit(cache=True, parallel=True)
-def conservative_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, out):
+@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F2), cache=True, parallel=True)
+def conservative_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, out):
     re2 = re * re
     dim = x.shape[1]
     for i in prange(x.shape[0]):
@@ -28,11 +31,9 @@ def conservative_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, o
             continue
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            if ptype[j] == DUMMY:
-                continue
             r2 = distance2(x, i, j)
             if r2 < re2 and r2 > 0.0:
-                c = (p[i] + p[j]) / r2 * weight(math.sqrt(r2), re)
+                c = (p[i] + pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)) / r2 * weight(math.sqrt(r2), re)
                 for d in range(dim):
                     out[i, d] += c * (x[j, d] - x[i, d])
         for d in range(dim):
@@ -43,13 +44,14 @@ def conservative_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, o
 class Conservative(Stage):
     kind = "gradient"
     name = "conservative"
-    reads = ("x", "p", "type")
+    reads = ("x", "v", "p", "type", "normal")
     writes = ("grad_p",)
 
     def build(self, ctx: BuildContext):
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
+        rho, g = ctx.rho, ctx.gravity
 
-        def gradient(state, nbrs):
-            conservative_gradient(state["x"], state["p"], state["type"], nbrs.start, nbrs.index, weight, re, coef, state["grad_p"])
+        def gradient(state, nbrs, dt):
+            conservative_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, state["grad_p"])
 
         return gradient

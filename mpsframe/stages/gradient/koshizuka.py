@@ -3,7 +3,8 @@
     <grad P>_i = D/n0 sum_j (P_j - P_min,i)/|r_ij|^2 (r_j - r_i) W(r_ij)
 
 with P_min,i the lowest pressure among i and its neighbours; only repulsive, which
-stabilises but does not conserve momentum.  Dummies are skipped.
+stabilises but does not conserve momentum.  Walls enter with the
+wall model's pressure (:mod:`mpsframe.core.boundary`).
 Usage: ``gradient: {type: koshizuka}``.
 """
 from __future__ import annotations
@@ -11,15 +12,18 @@ from __future__ import annotations
 import math
 
 from numba import njit, prange
+from numba.types import void
 
-from mpsframe.core.fields import DUMMY, FLUID
+from mpsframe.core.boundary import pressure_seen
+from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
 
 
-@njit(cache=True, parallel=True)
-def koshizuka_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, out):
+@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F2), cache=True, parallel=True)
+def koshizuka_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, out):
     re2 = re * re
     dim = x.shape[1]
     for i in prange(x.shape[0]):
@@ -30,15 +34,15 @@ def koshizuka_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, out)
         pmin = p[i]
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            if ptype[j] != DUMMY and p[j] < pmin and distance2(x, i, j) < re2:
-                pmin = p[j]
+            if distance2(x, i, j) < re2:
+                pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
+                if pj < pmin:
+                    pmin = pj
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            if ptype[j] == DUMMY:
-                continue
             r2 = distance2(x, i, j)
             if r2 < re2 and r2 > 0.0:
-                c = (p[j] - pmin) / r2 * weight(math.sqrt(r2), re)
+                c = (pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt) - pmin) / r2 * weight(math.sqrt(r2), re)
                 for d in range(dim):
                     out[i, d] += c * (x[j, d] - x[i, d])
         for d in range(dim):
@@ -49,13 +53,14 @@ def koshizuka_gradient(x, p, ptype, nbr_start, nbr_index, weight, re, coef, out)
 class KoshizukaGradient(Stage):
     kind = "gradient"
     name = "koshizuka"
-    reads = ("x", "p", "type")
+    reads = ("x", "v", "p", "type", "normal")
     writes = ("grad_p",)
 
     def build(self, ctx: BuildContext):
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
+        rho, g = ctx.rho, ctx.gravity
 
-        def gradient(state, nbrs):
-            koshizuka_gradient(state["x"], state["p"], state["type"], nbrs.start, nbrs.index, weight, re, coef, state["grad_p"])
+        def gradient(state, nbrs, dt):
+            koshizuka_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, state["grad_p"])
 
         return gradient

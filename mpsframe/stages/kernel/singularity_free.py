@@ -9,11 +9,12 @@ from __future__ import annotations
 
 from numba import njit
 
+from mpsframe.core.signatures import KERNEL_SIGNATURE
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
 
 
-@njit(cache=True)
+@njit(KERNEL_SIGNATURE, cache=True)
 def singularity_free_weight(r, re):
     if r >= re:
         return 0.0

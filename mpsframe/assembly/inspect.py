@@ -1,0 +1,238 @@
+"""Text views for the command line: what ``mpsframe check`` prints about a resolved scene
+(stages, phases, particle counts, lattice constants, outputs, a memory estimate), the
+stage catalogue of ``mpsframe stages`` / ``info``, and the end-of-run summary table.
+
+Plain strings only; the CLI prints them.  Lengths in m, times in s, memory in MiB.
+"""
+from __future__ import annotations
+
+import inspect as _inspect
+import math
+import sys
+from pathlib import Path
+from typing import Any, Mapping
+
+from pydantic import BaseModel
+from pydantic_core import PydanticUndefined
+
+from mpsframe.assembly.resolve import Resolved
+from mpsframe.sinks.registry import SINKS
+from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
+
+MIB = 1024.0 * 1024.0
+NEIGHBOUR_INDEX_BYTES = 4  # int32 entries of the CSR neighbour list (core/neighbours.py)
+PPE_ENTRY_BYTES = 12  # float64 value + int32 column index per CSR non-zero
+
+
+def _fmt_params(params: BaseModel) -> str:
+    data = params.model_dump(mode="json", exclude_none=True)
+    return ", ".join(f"{k}={v}" for k, v in data.items()) or "-"
+
+
+def schedule_text(params: BaseModel, default_every_s: float) -> str:
+    for key, unit in (("every_s", "s of simulated time"), ("every_steps", "steps"), ("every_wall_s", "s of wall time")):
+        v = getattr(params, key, None)
+        if v is not None:
+            return f"every {v:g} {unit}"
+    return f"every {default_every_s:g} s of simulated time (run.gauge_interval)"
+
+
+# -- check ---------------------------------------------------------------------------------------------
+def memory_estimate(sim) -> dict[str, float]:
+    """Bytes of the particle arrays, the neighbour list and the PPE matrix (estimates).
+
+    Neighbour list: N x (lattice points within the largest radius + skin) x 4 B, the skin
+    taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H.
+    PPE matrix: (fluid + wall rows) x (1 + lattice points within re_laplacian) x 12 B.
+    """
+    from mpsframe.core.lattice import stencil_offsets
+
+    ctx, cfg = sim.ctx, sim.res.config
+    n = sim.state.n
+    arrays = sum(a.nbytes for a in sim.state.arrays.values())
+    g = float(math.sqrt(sum(c * c for c in cfg.physics.gravity)))
+    height = cfg.scene.domain.max[-1] - cfg.scene.domain.min[-1]
+    dt = cfg.numerics.dt
+    skin = 2.0 * dt * (math.sqrt(2.0 * g * height) + g * dt)
+    r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
+    per_particle = len(stencil_offsets(ctx.dim, ctx.l0, r_max + skin))
+    nbr = n * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    counts = sim.particles.counts()
+    rows = counts["fluid"] + counts["wall"]
+    nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
+    ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
+    return {"particle_arrays": arrays, "neighbour_list": nbr, "neighbours_per_particle": per_particle,
+            "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "total": arrays + nbr + ppe}
+
+
+def check_report(res: Resolved, sim, source: Path | None = None) -> str:
+    """The text of ``mpsframe check``: the resolved pipeline of ``res`` built as ``sim``."""
+    cfg = res.config
+    num, ctx, sc = cfg.numerics, sim.ctx, cfg.scene
+    l0 = num.l0
+    counts = sim.particles.counts()
+    lines = [f"config {source or '(in memory)'} is valid.", ""]
+    lines.append(f"scene      {sc.name}: {sc.dimension}D, domain {sc.domain.min} .. {sc.domain.max} m")
+    lines.append(f"particles  fluid {counts['fluid']}, wall {counts['wall']}, dummy {counts['dummy']}"
+                 f" (total {sim.state.n}) on the lattice of l0 = {l0:g} m")
+    courant = f", courant {num.courant:g} (dt = min(dt, courant l0 / max|v|))" if num.courant else ", fixed"
+    lines.append(f"time       dt = {num.dt:g} s{courant}; t = {cfg.run.start_time:g} .. {cfg.run.end_time:g} s"
+                 + (f", at most {cfg.run.max_steps} steps" if cfg.run.max_steps else ""))
+    lines.append(f"radii      re_number_density = {num.re_number_density:g} l0 = {ctx.re_n:.4g} m; "
+                 f"re_gradient = {num.re_gradient:g} l0 = {ctx.re_grad:.4g} m; "
+                 f"re_laplacian = {num.re_laplacian:g} l0 = {ctx.re_lap:.4g} m")
+    lines.append(f"lattice    n0 = {ctx.n0:.6g} (at re_number_density), n0_grad = {ctx.n0_grad:.6g}, "
+                 f"n0_lap = {ctx.n0_lap:.6g}, lambda = {ctx.lam:.6g} m^2")
+    lines.append(f"layers     wall {num.wall_layers}, dummy {num.dummy_layers}")
+    lines.append("")
+    lines.append("stages")
+    for kind in STAGE_KINDS:
+        st = res.stages[kind]
+        origin = REGISTRIES[kind].origin_of(st.name)
+        lines.append(f"  {kind:<13}{st.name:<22}{_fmt_params(st.params)}   [{origin}]")
+    lines.append("")
+    lines.append("phases     " + " -> ".join(sim.phase_names()))
+    lines.append("")
+    if sc.gauges:
+        lines.append(f"gauges     window half-width {sc.gauge_window:g} l0 = {sc.gauge_window * l0:.4g} m, "
+                     f"sampled every {cfg.run.gauge_interval:g} s")
+        for g in sc.gauges:
+            ref = f", reference {g.reference}" if g.reference else ""
+            lines.append(f"  {g.name:<12} at {g.position} m{ref}")
+    else:
+        lines.append("gauges     none")
+    lines.append("outputs")
+    gi = cfg.run.gauge_interval
+    if sc.gauges and not any(s.name == "gauges_csv" for s in res.sinks):
+        lines.append(f"  gauges_csv (added because the scene has gauges)  every {gi:g} s of simulated time")
+    for s in res.sinks:
+        lines.append(f"  {s.name:<14}{schedule_text(s.params, gi)}; {_fmt_params(s.params)}   [{SINKS.origin_of(s.name)}]")
+    if not res.sinks and not sc.gauges:
+        lines.append("  none (only config.resolved.yaml, final_state.npz and summary.json are written)")
+    lines.append("")
+    mem = memory_estimate(sim)
+    lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
+                 f"neighbour list {mem['neighbour_list'] / MIB:.2f} MiB ({mem['neighbours_per_particle']} candidates "
+                 f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
+                 f"(nnz about {mem['ppe_nnz']})")
+    return "\n".join(lines)
+
+
+# -- stage catalogue -------------------------------------------------------------------------------------
+def _type_name(annotation) -> str:
+    if annotation is None:
+        return "None"
+    if isinstance(annotation, type):
+        return annotation.__name__
+    return str(annotation).replace("typing.", "")
+
+
+def param_rows(params_model: type[BaseModel]) -> list[tuple[str, str, str, str]]:
+    """(name, type, default, description) per field of a Params model."""
+    rows = []
+    for name, f in params_model.model_fields.items():
+        if f.default is PydanticUndefined and f.default_factory is None:
+            default = "(required)"
+        elif f.default_factory is not None:
+            default = repr(f.default_factory())
+        else:
+            default = repr(f.default)
+        rows.append((name, _type_name(f.annotation), default, f.description or ""))
+    return rows
+
+
+def _registries(kind: str | None):
+    kinds = list(STAGE_KINDS) + ["sink"]
+    if kind is not None:
+        if kind not in kinds:
+            from mpsframe.registry import RegistryError
+
+            raise RegistryError(f"unknown stage kind '{kind}'; valid: {', '.join(kinds)}")
+        kinds = [kind]
+    return [(k, SINKS if k == "sink" else REGISTRIES[k]) for k in kinds]
+
+
+def _one_line(impl) -> str:
+    """First line of the class's own docstring, else of its module's."""
+    doc = impl.__dict__.get("__doc__") or getattr(sys.modules.get(impl.__module__), "__doc__", None) or ""
+    return _inspect.cleandoc(doc).split("\n")[0] if doc.strip() else ""
+
+
+def stages_report(kind: str | None = None) -> str:
+    """Every registered implementation per kind, with origin and parameters."""
+    lines = []
+    for k, reg in _registries(kind):
+        lines.append(f"{k}:")
+        for e in reg.entries():
+            summary = _one_line(e.impl)
+            lines.append(f"  {e.name}  [{e.origin}]" + (f"  {summary}" if summary else ""))
+            for name, typ, default, desc in param_rows(e.impl.Params):
+                lines.append(f"      {name}: {typ} = {default}" + (f"  -- {desc}" if desc else ""))
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def info_report(spec: str) -> str:
+    """``KIND.NAME``: module + class docstring and the parameter schema of one stage."""
+    import json
+
+    from mpsframe.registry import RegistryError
+
+    if "." not in spec:
+        raise RegistryError(f"'{spec}' must be KIND.NAME, e.g. kernel.singularity_free or sink.vtk")
+    kind, name = spec.split(".", 1)
+    (_, reg), = _registries(kind)
+    impl = reg.get(name)
+    module = sys.modules.get(impl.__module__)
+    parts = [f"{kind}.{name}  [{reg.origin_of(name)}]", ""]
+    mdoc = _inspect.getdoc(module) if module else None
+    cdoc = impl.__dict__.get("__doc__")
+    for doc in (mdoc, _inspect.cleandoc(cdoc) if cdoc else None):
+        if doc:
+            parts += [doc, ""]
+    parts.append("parameters:")
+    rows = param_rows(impl.Params)
+    parts += [f"  {n}: {t} = {d}" + (f"  -- {desc}" if desc else "") for n, t, d, desc in rows] or ["  (none)"]
+    parts += ["", "JSON schema of the parameters:", json.dumps(impl.Params.model_json_schema(), indent=2)]
+    return "\n".join(parts) + "\n"
+
+
+# -- run summary ------------------------------------------------------------------------------------------
+def _s(v: Any, fmt: str = ".3g") -> str:
+    return "?" if v is None else format(v, fmt)
+
+
+def summary_table(summary: Mapping[str, Any]) -> str:
+    """The end-of-run table printed by ``mpsframe run``."""
+    p = summary.get("particles", {})
+    lines = [f"run {summary['status']}: {summary.get('message', '')}"]
+    lines.append(f"  particles     fluid {p.get('fluid', 0)}, wall {p.get('wall', 0)}, dummy {p.get('dummy', 0)}"
+                 f" (total {summary.get('particles_total', 0)})")
+    lines.append(f"  steps         {summary['steps']}, t = {summary['t_reached']:.6g} s of end_time "
+                 f"{summary['end_time']:g} s")
+    lines.append(f"  wall time     {_s(summary['wall_time_s'])} s; before the first step {_s(summary['startup_s'])} s "
+                 f"(from {summary.get('startup_from', '?')}); build {_s(summary['compile_time_s'])} s; "
+                 f"first step {_s(summary['first_step_s'])} s (numba compile or cache load)")
+    lines.append(f"  speed         {_s(summary.get('steps_per_s'), '.4g')} steps/s, "
+                 f"{_s(summary.get('particle_steps_per_s'), '.4g')} particle-steps/s (after the first step)")
+    loop = summary.get("loop_wall_s") or 0.0
+    phases = dict(summary.get("phase_time_s") or {})
+    if phases:
+        lines.append("  phases        seconds   % of the stepping wall time")
+        rows = list(phases.items()) + [("(outputs, solver side)", summary.get("output_prepare_s", 0.0))]
+        for name, sec in rows:
+            pct = 100.0 * sec / loop if loop > 0 else 0.0
+            lines.append(f"    {name:<24}{sec:9.3f}  {pct:5.1f}%")
+    sol = summary.get("solver") or {}
+    if sol.get("solves"):
+        lines.append(f"  solver        {sol['solves']} solves, iterations mean {sol['iterations_mean']:.1f}, "
+                     f"max {sol['iterations_max']}, max relative residual {sol['relative_residual_max']:.2g}")
+    sinks = summary.get("sinks") or {}
+    if sinks:
+        lines.append("  outputs")
+        for label, st in sinks.items():
+            where = ", ".join(st.get("outputs") or []) or "-"
+            lines.append(f"    {label:<16}{st['written']} written, {st['dropped']} dropped, "
+                         f"{st['write_time_s']:.3g} s writing -> {where}")
+    lines.append(f"  files         {summary['run_dir']}")
+    return "\n".join(lines)

@@ -1,0 +1,217 @@
+"""The ``mpsframe`` command line: run, check, stages, info, schema, report, replay, export.
+
+Exit codes: 0 done (also a run stopped by max_steps); 1 an output failed during a run or
+an unexpected error (traceback shown); 2 invalid config, unknown stage or sink, missing
+optional dependency, or a file problem (one paragraph, nothing written); 3 the run
+stopped on a step failure (NaN, a particle leaving the domain, no PPE convergence)
+after writing what it computed; 130 / 143 stopped by SIGINT / SIGTERM after closing
+every output.  Heavy modules are imported only by the command that needs them.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import textwrap
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED, EXIT_CONFIG, EXIT_STEP = 0, 1, 2, 3
+
+
+def error(message: str) -> int:
+    """One paragraph on stderr, exit code 2."""
+    text = message if message.startswith("mpsframe") else f"mpsframe: error: {message}"
+    print(textwrap.fill(text, width=100, break_long_words=False, break_on_hyphens=False), file=sys.stderr)
+    return EXIT_CONFIG
+
+
+def _user_errors() -> tuple[type[BaseException], ...]:
+    from mpsframe.config import ConfigError
+    from mpsframe.registry import RegistryError
+    from mpsframe.sinks.base import SinkUnavailable
+
+    return (ConfigError, RegistryError, SinkUnavailable, OSError)
+
+
+def _explain(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and not str(exc).strip().endswith("."):
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        return f"file problem{where}: {exc.strerror or exc}."
+    return str(exc)
+
+
+def _resolve(args):
+    from mpsframe.assembly.resolve import resolve_file
+
+    overrides = list(args.set or [])
+    if getattr(args, "max_steps", None) is not None:
+        overrides.append(f"run.max_steps={args.max_steps}")
+    return resolve_file(Path(args.config), overrides)
+
+
+def _load_plugins(files: list[str] | None, config: str | None) -> None:
+    """Plugin files given with --plugin, and those named in a config's ``plugins:``."""
+    from mpsframe.registry import load_plugin_file
+
+    for f in files or []:
+        load_plugin_file(Path(f))
+    if config:
+        from mpsframe.assembly.resolve import load_plugins
+        from mpsframe.config import load_config
+
+        cfg, _, lines = load_config(Path(config))
+        load_plugins(cfg, Path(config).resolve().parent, lines, Path(config).name)
+
+
+# -- commands -------------------------------------------------------------------------------------
+def cmd_run(args) -> int:
+    from mpsframe.assembly import rundir
+    from mpsframe.assembly.inspect import summary_table
+    from mpsframe.assembly.run import StopRequest, check_sinks_available, handle_signals, load_gauge_references, run_simulation
+
+    stop = StopRequest()
+    with handle_signals(stop):
+        # everything that can be refused is checked before the run directory exists
+        res = _resolve(args)
+        check_sinks_available(res)
+        refs = load_gauge_references(res)
+        out = Path(args.out) if args.out else rundir.default_run_dir(res.config.scene.name)
+        rundir.check_run_dir(out, args.overwrite)
+        if stop.is_set():
+            print("mpsframe: interrupted before the run started; nothing was written", file=sys.stderr)
+            return 128 + int(stop.signum)
+        rundir.create_run_dir(out, args.overwrite)
+        print(f"mpsframe: run directory {out}", file=sys.stderr, flush=True)
+        summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
+                                 startup_from_process_start=True)
+    print(summary_table(summary))
+    if summary["status"] == "failed":
+        reason = summary.get("stop_reason")
+        print(textwrap.fill(f"mpsframe: error: {summary['message']}. What was computed so far is in {out}.",
+                            width=100, break_long_words=False), file=sys.stderr)
+        return EXIT_STEP if reason == "step_failure" else EXIT_FAILED
+    if summary["status"] == "stopped" and stop.signum is not None:
+        print(f"mpsframe: {summary['message']}; the files are in {out}", file=sys.stderr)
+        return 128 + int(stop.signum)
+    return EXIT_OK
+
+
+def cmd_check(args) -> int:
+    from mpsframe.assembly.inspect import check_report
+    from mpsframe.assembly.pipeline import build_simulation
+    from mpsframe.assembly.run import check_sinks_available, load_gauge_references
+
+    res = _resolve(args)
+    check_sinks_available(res)
+    load_gauge_references(res)
+    sim = build_simulation(res)
+    print(check_report(res, sim, Path(args.config)))
+    return EXIT_OK
+
+
+def cmd_stages(args) -> int:
+    from mpsframe.assembly.inspect import stages_report
+
+    _load_plugins(args.plugin, args.config)
+    print(stages_report(args.kind), end="")
+    return EXIT_OK
+
+
+def cmd_info(args) -> int:
+    from mpsframe.assembly.inspect import info_report
+
+    _load_plugins(args.plugin, args.config)
+    print(info_report(args.spec), end="")
+    return EXIT_OK
+
+
+def cmd_schema(args) -> int:
+    import json
+
+    from mpsframe.config.models import Config
+
+    print(json.dumps(Config.model_json_schema(), indent=2))
+    return EXIT_OK
+
+
+# -- parser ------------------------------------------------------------------------------------------
+def _config_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="scene file (YAML)")
+    p.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a config value (YAML syntax; repeatable), e.g. --set numerics.l0=0.05")
+
+
+def _plugin_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--plugin", action="append", metavar="FILE", help="also load this plugin file (repeatable)")
+    p.add_argument("--config", metavar="CONFIG", help="also load the plugin files a scene file names")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError("must be a positive number of steps")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mpsframe", description="Config-driven modified-MPS particle simulator for free-surface flow.",
+        epilog="exit codes: 0 done, 1 output/internal failure, 2 invalid input, 3 step failure, "
+               "130/143 stopped by SIGINT/SIGTERM")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="run a scene into a run directory",
+                       description="Validate CONFIG, then run it into a new run directory "
+                                   "(config.resolved.yaml, gauges.csv, snapshots/, final_state.npz, summary.json).")
+    _config_args(p)
+    p.add_argument("--out", metavar="DIR", help="run directory (default runs/<scene.name>-<YYYYmmdd-HHMMSS>)")
+    p.add_argument("--overwrite", action="store_true", help="replace a previous run directory at --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (status lines every ~10 s instead)")
+    p.add_argument("--max-steps", type=_positive_int, metavar="N", help="stop after N steps (sets run.max_steps)")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("check", help="validate a scene and print the resolved pipeline",
+                       description="Validate CONFIG (both phases), build its particles and stages without "
+                                   "stepping, and print stages, phases, counts, lattice constants, outputs "
+                                   "and a memory estimate.")
+    _config_args(p)
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("stages", help="list the registered stages and sinks with their parameters")
+    p.add_argument("kind", nargs="?", help="only this kind (kernel, free_surface, ppe_source, gradient, solver, collision, sink)")
+    _plugin_args(p)
+    p.set_defaults(func=cmd_stages)
+
+    p = sub.add_parser("info", help="documentation and parameter schema of one stage (KIND.NAME)")
+    p.add_argument("spec", metavar="KIND.NAME", help="e.g. kernel.singularity_free, solver.cg, sink.vtk")
+    _plugin_args(p)
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("schema", help="print the JSON schema of a scene file (for editor completion)")
+    p.set_defaults(func=cmd_schema)
+
+    from mpsframe.report.cli_commands import register_commands as register_report
+    from mpsframe.sinks.cli_commands import register_commands as register_sinks
+
+    register_report(sub)
+    register_sinks(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except _user_errors() as exc:
+        return error(_explain(exc))
+    except KeyboardInterrupt:
+        print("mpsframe: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""First-order-consistent pressure gradient with the corrective matrix of
+Khayyer & Gotoh (2011):
+
+    <grad P>_i = C_i . D/n0 sum_j (P_j - Pref_i)/|r_ij|^2 (r_j - r_i) W(r_ij),
+    C_i = [ D/n0 sum_j (r_j - r_i) (x) (r_j - r_i) / |r_ij|^2 W(r_ij) ]^-1
+
+``Pref_i`` is the neighbourhood minimum (``reference: min``, Koshizuka's stabilising
+choice) or P_i itself (``reference: self``).  The matrix C_i makes the gradient of any
+linear field exact even where the neighbourhood is one-sided — on the free surface and
+next to walls — where the uncorrected forms give surface particles only about half of
+the support they need against gravity.  Where the moment matrix is nearly singular
+(an isolated particle), C_i falls back to the identity.  Walls enter with the wall model's pressure.
+Usage: ``gradient: {type: corrected, reference: min}``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit, prange
+from numba.types import boolean, void
+from pydantic import Field
+
+from mpsframe.core.boundary import pressure_seen
+from mpsframe.core.fields import FLUID
+from mpsframe.core.operators import distance2
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
+from mpsframe.stages.base import BuildContext, Stage, StageParams
+from mpsframe.stages.registry import register
+
+
+class CorrectedParams(StageParams):
+    reference: Literal["min", "self"] = Field("min", description="pressure subtracted from P_j: neighbourhood minimum or P_i")
+    min_determinant: float = Field(0.05, ge=0, description="below this det of the normalised moment matrix use no correction (1)")
+
+
+@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, boolean, F8, F2), cache=True, parallel=True)
+def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, use_min, min_det, out):
+    re2 = re * re
+    dim = x.shape[1]
+    for i in prange(x.shape[0]):
+        for d in range(dim):
+            out[i, d] = 0.0
+        if ptype[i] != FLUID:
+            continue
+        pref = p[i]
+        if use_min:
+            for k in range(nbr_start[i], nbr_start[i + 1]):
+                j = nbr_index[k]
+                if distance2(x, i, j) < re2:
+                    pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
+                    if pj < pref:
+                        pref = pj
+        m = np.zeros((3, 3))
+        gsum = np.zeros(3)
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            r2 = distance2(x, i, j)
+            if r2 < re2 and r2 > 0.0:
+                pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
+                if ptype[j] != FLUID and pj <= 0.0:
+                    continue  # a wall facing air above the free surface
+                w = weight(math.sqrt(r2), re) / r2
+                c = (pj - pref) * w
+                for a in range(dim):
+                    da = x[j, a] - x[i, a]
+                    gsum[a] += c * da
+                    for b in range(dim):
+                        m[a, b] += w * da * (x[j, b] - x[i, b])
+        for a in range(dim):
+            gsum[a] *= coef
+            for b in range(dim):
+                m[a, b] *= coef
+        if dim == 2:
+            det = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+            if det > min_det:
+                out[i, 0] = (m[1, 1] * gsum[0] - m[0, 1] * gsum[1]) / det
+                out[i, 1] = (-m[1, 0] * gsum[0] + m[0, 0] * gsum[1]) / det
+            else:
+                out[i, 0] = gsum[0]
+                out[i, 1] = gsum[1]
+        else:
+            det = (m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+                   - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+                   + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+            if det > min_det:
+                inv = np.linalg.inv(m)
+                for a in range(3):
+                    s = 0.0
+                    for b in range(3):
+                        s += inv[a, b] * gsum[b]
+                    out[i, a] = s
+            else:
+                for a in range(3):
+                    out[i, a] = gsum[a]
+
+
+@register
+class Corrected(Stage):
+    kind = "gradient"
+    name = "corrected"
+    Params = CorrectedParams
+    reads = ("x", "v", "p", "type", "normal")
+    writes = ("grad_p",)
+
+    def build(self, ctx: BuildContext):
+        weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
+        rho, g = ctx.rho, ctx.gravity
+        use_min = self.params.reference == "min"
+        min_det = self.params.min_determinant
+
+        def gradient(state, nbrs, dt):
+            corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, use_min, min_det, state["grad_p"])
+
+        return gradient

@@ -1,0 +1,123 @@
+"""Every invalid input to ``mpsframe run`` / ``check``: exit code 2, one paragraph on stderr
+that names the key (its YAML path) and, where known, its line, no traceback, and no run
+directory created.  Most cases run in-process (``cli.main``); two run as subprocesses to
+check the real console behaviour."""
+from __future__ import annotations
+
+import pytest
+
+from mpsframe import cli
+
+# (id, changes to the tiny scene, text that must appear in the message, line expected?)
+BAD_VALUES = [
+    ("unknown_key", {"scene": {"bogus": 1}}, "scene.bogus", True),
+    ("wrong_type", {"numerics": {"dt": "fast"}}, "numerics.dt", True),
+    ("l0_zero", {"numerics": {"l0": 0}}, "numerics.l0", True),
+    ("re_below_l0", {"numerics": {"re_laplacian": 0.5}}, "numerics.re_laplacian", True),
+    ("negative_density", {"physics": {"rho": -1000.0}}, "physics.rho", True),
+    ("end_before_start", {"run": {"start_time": 0.5, "end_time": 0.1}}, "end_time", True),
+    ("gauge_outside", {"scene": {"gauges": [{"name": "far", "position": [2.0]}]}}, "outside the domain", True),
+    ("unknown_stage", {"numerics": {"stages": {"kernel": {"type": "nope"}}}}, "numerics.stages.kernel.type", True),
+    ("bad_stage_param", {"numerics": {"stages": {"solver": {"type": "cg", "rtol": -1}}}}, "numerics.stages.solver.rtol", True),
+    ("unknown_sink", {"outputs": [{"type": "no_such_sink"}]}, "outputs.0.type", True),
+    ("bad_schedule", {"outputs": [{"type": "snapshots_npz", "every_s": -1}]}, "outputs.0.every_s", True),
+    ("bad_reference", {"scene": {"gauges": [{"name": "g", "position": [0.2], "reference": "nope:G1"}]}},
+     "scene.gauges.0.reference", False),
+    ("missing_plugin", {"plugins": ["no_such_plugin.py"]}, "plugins.0", True),
+]
+
+
+def _main(capsys, argv):
+    code = cli.main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    return code, err
+
+
+@pytest.mark.parametrize("command", ["run", "check"])
+@pytest.mark.parametrize("case,changes,needle,has_line", BAD_VALUES, ids=[c[0] for c in BAD_VALUES])
+def test_bad_config_value(tmp_path, monkeypatch, capsys, mps, command, case, changes, needle, has_line):
+    monkeypatch.chdir(tmp_path)
+    path = mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(**changes))
+    argv = [command, path] + (["--out", tmp_path / "run"] if command == "run" else [])
+    code, err = _main(capsys, argv)
+    assert code == 2
+    msg = mps.assert_one_paragraph_error(err)
+    assert needle in msg
+    if has_line:
+        assert "bad.yaml, line " in msg
+    assert not (tmp_path / "run").exists()
+    assert not (tmp_path / "runs").exists()
+
+
+def test_unknown_stage_lists_valid_names(tmp_path, capsys, mps):
+    path = mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(numerics={"stages": {"solver": {"type": "gauss"}}}))
+    code, err = _main(capsys, ["check", path])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "unknown solver type 'gauss'" in msg
+    assert "cg (built-in)" in msg and "bicgstab" in msg
+
+
+@pytest.mark.parametrize("override,needle", [
+    ("numerics.l0", "must look like key.path=value"),
+    ("numerics.l0=[1,", "not valid YAML"),
+    ("numerics.bogus=1", "numerics.bogus"),
+    ("numerics.l0=-0.05", "numerics.l0"),
+    ("scene.fluid.7.min=[0, 0]", "not an index"),
+    ("scene.name.x=1", "is a value, not a section"),
+])
+def test_bad_set(tmp_path, monkeypatch, capsys, mps, tiny_scene, override, needle):
+    monkeypatch.chdir(tmp_path)
+    code, err = _main(capsys, ["run", tiny_scene, "--set", override])
+    assert code == 2
+    assert needle in mps.assert_one_paragraph_error(err)
+    assert not (tmp_path / "runs").exists()
+
+
+def test_missing_file(tmp_path, monkeypatch, capsys, mps):
+    monkeypatch.chdir(tmp_path)
+    code, err = _main(capsys, ["run", tmp_path / "nowhere.yaml"])
+    assert code == 2
+    assert "nowhere.yaml does not exist" in mps.assert_one_paragraph_error(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_malformed_yaml_in_process(tmp_path, capsys, mps):
+    path = mps.write_scene(tmp_path / "broken.yaml", text="scene:\n  name: [tiny\nnumerics: {l0: 0.05}\n")
+    code, err = _main(capsys, ["check", path])
+    assert code == 2
+    msg = mps.assert_one_paragraph_error(err)
+    assert "malformed YAML at line" in msg
+
+
+def test_existing_out_dir_refused(tmp_path, capsys, mps, tiny_scene):
+    out = tmp_path / "taken"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    code, err = _main(capsys, ["run", tiny_scene, "--out", out])
+    assert code == 2
+    assert "--overwrite" in mps.assert_one_paragraph_error(err)
+    code, err = _main(capsys, ["run", tiny_scene, "--out", out, "--overwrite"])
+    assert code == 2
+    assert "does not look like a previous run directory" in mps.assert_one_paragraph_error(err)
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+
+
+# -- the same through a real process: exit status, stderr, nothing on disk ------------------------
+def test_subprocess_malformed_yaml(tmp_path, mps):
+    path = mps.write_scene(tmp_path / "broken.yaml", text="scene: {name: tiny\nrun: [1, 2\n")
+    r = mps.run_cli("run", path, "--out", tmp_path / "out", cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    msg = mps.assert_one_paragraph_error(r.stderr)
+    assert "malformed YAML" in msg and "line" in msg
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.yaml"]
+
+
+def test_subprocess_unknown_stage(tmp_path, mps):
+    path = mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(numerics={"stages": {"gradient": {"type": "magic"}}}))
+    r = mps.run_cli("run", path, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    msg = mps.assert_one_paragraph_error(r.stderr)
+    assert "numerics.stages.gradient.type (bad.yaml, line" in msg and "conservative" in msg
+    assert r.stdout == ""
+    assert not (tmp_path / "runs").exists()

@@ -1,0 +1,65 @@
+"""A scene naming ``plugins: [plugins/wendland_kernel.py]`` and ``kernel: {type: wendland}``:
+the plugin is listed by ``stages`` with its origin, shown by ``check`` and ``info``, and
+actually runs a few steps; an unknown type lists the valid names, plugin ones included."""
+from __future__ import annotations
+
+import pytest
+
+from mpsframe import cli
+from mpsframe.assembly import rundir
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.assembly.run import run_simulation
+
+
+@pytest.fixture
+def wendland_scene(tmp_path, mps):
+    data = mps.tiny_scene_dict(plugins=[str(mps.PLUGINS / "wendland_kernel.py")],
+                               numerics={"stages": {"kernel": {"type": "wendland"}}})
+    return mps.write_scene(tmp_path / "wendland.yaml", data)
+
+
+def test_stages_lists_plugin_with_origin(capsys, wendland_scene, mps):
+    assert cli.main(["stages", "kernel", "--config", str(wendland_scene)]) == 0
+    out = capsys.readouterr().out
+    assert "  wendland  [plugin file wendland_kernel.py]" in out
+    assert "  singularity_free  [built-in]" in out
+    assert cli.main(["info", "kernel.wendland", "--plugin", str(mps.PLUGINS / "wendland_kernel.py")]) == 0
+    info = capsys.readouterr().out
+    assert "Wendland C2" in info and "(1 - r/re)^4 (1 + 4 r/re)" in info and "parameters:" in info
+
+
+def test_check_shows_plugin_kernel(capsys, wendland_scene):
+    assert cli.main(["check", str(wendland_scene)]) == 0
+    out = capsys.readouterr().out
+    assert "kernel       wendland" in out and "[plugin file wendland_kernel.py]" in out
+
+
+def test_plugin_kernel_runs(tmp_path, wendland_scene):
+    res = resolve_file(wendland_scene)
+    assert res.stages["kernel"].name == "wendland"
+    summary = run_simulation(res, rundir.create_run_dir(tmp_path / "w"), progress=False, max_steps=2)
+    assert summary["steps"] == 2 and summary["stages"]["kernel"] == "wendland"
+    assert "wendland" in (tmp_path / "w" / "config.resolved.yaml").read_text()
+
+
+def test_relative_plugin_path_and_name_clash(tmp_path, capsys, mps):
+    """A relative entry is found beside the scene; a second file registering the same
+    name is a clash, reported as a config error naming the plugins entry."""
+    import shutil
+
+    shutil.copy(mps.PLUGINS / "wendland_kernel.py", tmp_path / "wendland_kernel.py")
+    scene = mps.write_scene(tmp_path / "rel.yaml", mps.tiny_scene_dict(
+        plugins=["wendland_kernel.py"], numerics={"stages": {"kernel": {"type": "quadratic"}}}))
+    code = cli.main(["check", str(scene), "--set", f"plugins=[{mps.PLUGINS / 'wendland_kernel.py'}, wendland_kernel.py]"])
+    err = capsys.readouterr().err
+    assert code == 2
+    msg = mps.assert_one_paragraph_error(err)
+    assert "plugins.1" in msg and "kernel 'wendland'" in msg and "clashes" in msg
+
+
+def test_unknown_type_lists_valid_names(tmp_path, capsys, mps, wendland_scene):
+    code = cli.main(["check", str(wendland_scene), "--set", "numerics.stages.kernel.type=wendlandd"])
+    msg = mps.assert_one_paragraph_error(capsys.readouterr().err)
+    assert code == 2
+    assert "unknown kernel type 'wendlandd'" in msg
+    assert "singularity_free (built-in)" in msg and "wendland (plugin file wendland_kernel.py)" in msg
