@@ -27,11 +27,9 @@ from mpsframe.stages.registry import register
 
 # The explicit signature float64(float64, float64) is what the core's operators take as
 # their weight argument (a first-class function type), so any kernel fits them.
-# cache=False: mpsframe.registry.load_plugin_file imports a plugin file under a module name
-# that differs per process (it uses hash()), and numba's on-disk cache re-imports a cached
-# function's module by name, so a cached entry could not be reloaded.  Built-in and
-# entry-point stages live in importable modules and use cache=True.
-@njit(KERNEL_SIGNATURE, cache=False)
+# cache=True works: mpsframe.registry.load_plugin_file imports the file under a module name
+# that is stable across processes, which numba's on-disk cache needs to reload it.
+@njit(KERNEL_SIGNATURE, cache=True)
 def wendland_weight(r, re):
     """W(r, re) of the Wendland C2 kernel (dimensionless); r and re in m."""
     if r >= re:

@@ -19,6 +19,7 @@ import scipy.sparse as sp
 
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
+from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.neighbours import build_neighbour_list
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
@@ -113,6 +114,7 @@ class Simulation:
     solver_stats: SolverStats = field(default_factory=SolverStats)
     nbrs: NeighbourList | None = None
     compile_time_s: float = 0.0
+    removed: int = 0  # fluid particles removed through an open domain boundary
 
     # -- stepping -----------------------------------------------------------------------
     def choose_dt(self, limit: float = math.inf) -> float:
@@ -150,7 +152,7 @@ def build_simulation(res: Resolved) -> Simulation:
     kernel = res.stages["kernel"].build(scene_context(res))
     ctx = scene_context(res, kernel)
     particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers)
-    state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal)
+    state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal, particles.depth)
     sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
     sim.phases = _assemble_phases(sim)
     for ph in sim.phases:
@@ -178,8 +180,9 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     gradient = stages["gradient"].build(ctx)
     solve = stages["solver"].build(ctx)
     collide = stages["collision"].build(ctx)
+    shift = stages["shifting"].build(ctx)
     reads_all = set()
-    for kind in ("free_surface", "ppe_source", "gradient", "collision"):
+    for kind in ("free_surface", "ppe_source", "gradient", "collision", "shifting"):
         reads_all |= set(stages[kind].fields_read())
     phases: list[Phase] = []
 
@@ -215,6 +218,16 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         predict(st["x"], st["v"], st["type"], st["accel"], dt)  # eqs. (8)-(9)
 
     phases.append(Phase("predict", explicit_predict, ("accel",), ("x", "v", "accel")))
+
+    has_walls = bool((st["type"] != 0).any())
+    clearance = num.wall_clearance * num.l0
+
+    def wall_clearance(dt):
+        # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
+        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.nbrs.start, sim.nbrs.index, clearance, 2.0 * num.l0)
+
+    if has_walls:
+        phases.append(Phase("wall_clearance_predicted", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))
     phases.append(Phase(
         "number_density",  # n* at r*, eq. (5)
         lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n"]),
@@ -224,13 +237,15 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.nbrs, dt), stages["ppe_source"].fields_read(), stages["ppe_source"].writes))
 
     system = {}
-    row_of = np.empty(st.n, dtype=np.int64)
 
     def ppe_matrix(dt):
+        row_of = system.get("row_of")
+        if row_of is None or row_of.shape[0] != st.n:
+            row_of = system["row_of"] = np.empty(st.n, dtype=np.int64)
         rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
         indptr, indices, data, rhs = assemble_ppe(
             st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
-            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt,
+            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
         )
         system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
         system["b"] = rhs
@@ -250,7 +265,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
                 f"the PPE solve ({stages['solver'].name}) did not converge: relative residual "
                 f"{result.residual:.3g} after {result.iterations} iterations for {rows.shape[0]} unknowns",
             )
-        scatter_pressure(result.x, row_of, num.clamp_negative_pressure, st["p"])
+        scatter_pressure(result.x, system["row_of"], num.clamp_negative_pressure, st["p"])
 
     phases.append(Phase("ppe_solve", ppe_solve, (), ("p",)))
     phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.nbrs, dt), stages["gradient"].fields_read(), stages["gradient"].writes))
@@ -264,12 +279,23 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     if collide is not None:
         phases.append(Phase("collision", lambda dt: collide(st, sim.nbrs, dt), stages["collision"].fields_read(), stages["collision"].writes))
 
+    if shift is not None:
+        phases.append(Phase("shifting", lambda dt: shift(st, sim.nbrs, dt), stages["shifting"].fields_read(), stages["shifting"].writes))
+
+    if has_walls:
+        phases.append(Phase("wall_clearance", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))
+
     def guards(dt):
         vmax = max_speed(st["v"], st["type"])
         if not math.isfinite(vmax):
             raise StepFailure("correct", "a fluid velocity became NaN or infinite")
         out, first = count_outside(st["x"], st["type"], lo, hi)
-        if out:
+        if out and cfg.scene.domain.remove_outside:
+            x = st["x"]
+            inside = np.all((x >= lo) & (x <= hi), axis=1) | (st["type"] != 0)
+            st.keep(inside)
+            sim.removed += int((~inside).sum())
+        elif out:
             pos = ", ".join(f"{c:.4g}" for c in st["x"][first])
             raise StepFailure("correct", f"{out} fluid particle(s) left the domain (particle {first} at ({pos}) m)")
 

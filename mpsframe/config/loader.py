@@ -2,6 +2,7 @@
 errors that name the offending key (its YAML path) and, where known, its line."""
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -93,6 +94,35 @@ def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str,
     return data
 
 
+_ALLOWED_AST = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load,
+                ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd)
+
+
+def _evaluate(expr: str, params: dict[str, float], where: str) -> float:
+    try:
+        tree = ast.parse(expr, mode="eval")
+    except SyntaxError:
+        raise ConfigError(f"invalid config: {where}: '={expr}' is not an arithmetic expression.") from None
+    for node in ast.walk(tree):
+        if not isinstance(node, _ALLOWED_AST):
+            raise ConfigError(f"invalid config: {where}: '={expr}' may use only numbers, parameters and + - * / **.")
+        if isinstance(node, ast.Name) and node.id not in params:
+            raise ConfigError(f"invalid config: {where}: '={expr}' names '{node.id}', which is not in parameters ({', '.join(sorted(params)) or 'none defined'}).")
+    return float(eval(compile(tree, "<expr>", "eval"), {"__builtins__": {}}, dict(params)))
+
+
+def substitute_parameters(data: Any, params: dict[str, float], path: str = "") -> Any:
+    """Replace every string value '=expr' by its value, using the ``parameters`` section
+    (e.g. ``max: [=x_gate + L1, 0.8]``); the expressions allow + - * / ** only."""
+    if isinstance(data, dict):
+        return {k: substitute_parameters(v, params, f"{path}.{k}" if path else str(k)) for k, v in data.items()}
+    if isinstance(data, list):
+        return [substitute_parameters(v, params, f"{path}.{i}") for i, v in enumerate(data)]
+    if isinstance(data, str) and data.startswith("="):
+        return _evaluate(data[1:].strip(), params, path)
+    return data
+
+
 def format_location(loc: tuple, lines: LineMap, source: str) -> str:
     """'numerics.solver.rtol (config.yaml, line 12)' for a pydantic error location."""
     clean = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in {"function-after", "function-before"})))
@@ -129,6 +159,10 @@ def load_config(path: Path, overrides: Iterable[str] = ()) -> tuple[Config, dict
     """
     data, lines = read_yaml(Path(path))
     apply_overrides(data, list(overrides))
+    params = data.get("parameters") or {}
+    if not isinstance(params, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in params.values()):
+        raise ConfigError(f"invalid config: parameters ({Path(path).name}, line {lines.get(('parameters',), '?')}): must map names to numbers.")
+    data = {k: (v if k == "parameters" else substitute_parameters(v, params, k)) for k, v in data.items()}
     try:
         cfg = Config.model_validate(data)
     except ValidationError as err:

@@ -122,8 +122,11 @@ class Gauge(Strict):
 
 
 class Domain(MinMax):
-    """Box (m) that holds every particle; a fluid particle leaving it stops the run.
-    Lattice points (fluid, wall, dummy) are generated inside it only."""
+    """Box (m) that holds the fluid.  A fluid particle leaving it stops the run, or,
+    with ``remove_outside``, is removed (an open outlet).  Wall layers may extend
+    beyond it."""
+
+    remove_outside: bool = Field(False, description="remove fluid particles that leave the domain instead of stopping")
 
 
 class Scene(Strict):
@@ -210,7 +213,8 @@ STAGE_DEFAULTS = {
     "ppe_source": "mixed",
     "gradient": "conservative",
     "solver": "cg",
-    "collision": "none",
+    "collision": "pairwise",
+    "shifting": "none",
 }
 
 
@@ -233,7 +237,8 @@ class Stages(Strict):
     ppe_source: StageChoice = _choice("mixed")
     gradient: StageChoice = _choice("conservative")
     solver: StageChoice = _choice("cg")
-    collision: StageChoice = _choice("none")
+    collision: StageChoice = _choice("pairwise")
+    shifting: StageChoice = _choice("none")
 
 
 class Numerics(Strict):
@@ -245,7 +250,8 @@ class Numerics(Strict):
     re_laplacian: float | None = Field(None, gt=1, description="influence radius of the Laplacian (eq. 6), in l0; default 4.0 in 2D, 3.1 in 3D")
     wall_layers: int | None = Field(None, ge=1, description="wall particle layers inside solids; default floor of the largest influence radius")
     dummy_layers: int = Field(0, ge=0, description="extra outer layers (type dummy) beyond the wall layers")
-    compressibility: float = Field(1e-9, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
+    wall_clearance: float = Field(0.5, ge=0, lt=1, description="closest approach of a fluid particle to a solid surface, in l0")
+    compressibility: float = Field(1e-12, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
     clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")
     stages: Stages = Field(default_factory=Stages)
 
@@ -290,6 +296,7 @@ class Config(Strict):
     numerics: Numerics
     run: Run
     outputs: list[OutputChoice] = Field(default_factory=list)
+    parameters: dict[str, float] = Field(default_factory=dict, description="named numbers usable as '=expression' values elsewhere")
     plugins: list[str] = Field(default_factory=list, description="Python files that register stages or sinks; relative to the config file")
     report: ReportConfig = Field(default_factory=ReportConfig)
 

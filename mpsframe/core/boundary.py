@@ -14,7 +14,7 @@ the PPE; it needs wall layers out to the largest influence radius.
 """
 from __future__ import annotations
 
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True, inline="always")
@@ -45,3 +45,49 @@ def pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt):
         return p[j]
     pw = p[i] + wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
     return pw if pw > 0.0 else 0.0
+
+
+@njit(cache=True, parallel=True)
+def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, clearance, reach):
+    """Keep fluid particles at least ``clearance`` (m) outside every solid surface.
+
+    The distance of fluid particle i to the surface near wall particle j is
+    ``(r_i - r_j).n_j - depth_j`` (``depth_j`` = depth of j below the surface, m).
+    A particle closer than ``clearance`` is moved out along n_j and its velocity into
+    the wall removed — the kinematic no-penetration condition that the pressure
+    alone cannot give a free-surface particle (P = 0 there).  Returns nothing; only
+    wall particles within ``reach`` (m) of i are consulted.
+    """
+    dim = x.shape[1]
+    reach2 = reach * reach
+    for i in prange(x.shape[0]):
+        if ptype[i] != 0:
+            continue
+        for _ in range(2):  # a corner may need a second pass
+            worst = 0.0
+            jw = -1
+            for k in range(nbr_start[i], nbr_start[i + 1]):
+                j = nbr_index[k]
+                if ptype[j] == 0:
+                    continue
+                r2 = 0.0
+                d = 0.0
+                for a in range(dim):
+                    dx = x[i, a] - x[j, a]
+                    r2 += dx * dx
+                    d += dx * normal[j, a]
+                if r2 >= reach2:
+                    continue
+                deficit = clearance - (d - depth[j])
+                if deficit > worst:
+                    worst = deficit
+                    jw = j
+            if jw < 0:
+                break
+            vn = 0.0
+            for a in range(dim):
+                x[i, a] += worst * normal[jw, a]
+                vn += v[i, a] * normal[jw, a]
+            if vn < 0.0:
+                for a in range(dim):
+                    v[i, a] -= vn * normal[jw, a]

@@ -29,6 +29,7 @@ FIELDS: dict[str, FieldSpec] = {
         FieldSpec("p", np.float64, False, "Pa", "pressure"),
         FieldSpec("type", np.int8, False, "-", "0 fluid, 1 wall, 2 dummy (outer wall layers)"),
         FieldSpec("normal", np.float64, True, "1", "unit normal of a wall particle, out of the solid"),
+        FieldSpec("depth", np.float64, False, "m", "depth of a wall particle below the solid surface"),
         FieldSpec("n", np.float64, False, "1", "number density at the predicted positions, SPEC eq. (5)"),
         FieldSpec("n_k", np.float64, False, "1", "number density at the start-of-step positions"),
         FieldSpec("surface", np.bool_, False, "-", "free-surface flag, SPEC eq. (14)-(16)"),

@@ -5,11 +5,15 @@ Dirichlet condition).  Wall particles carry no unknown: their pressure seen from
 fluid particle i is P_i + b_ij (:mod:`mpsframe.core.boundary`), so they enter the
 Laplacian of row i as a known term.  The system is the SPD matrix
 
-    M_ii = c sum_{fluid j} W_ij + q,   M_ij = -c W_ij,   rhs_i = -s_i + c sum_{wall j} W_ij b_ij
+    M_ii = c max(sum_{fluid j} W_ij, n0/4) + q,
+    M_ij = -c W_ij,   rhs_i = -s_i + c sum_{wall j} W_ij b_ij
 
 for ``lap P - q P = s`` with ``c = 2D/(n0 lambda)`` (eq. 6) and ``q = rho*alpha/dt^2``
-the quasi-compressibility that keeps M well posed for a fluid cluster that has no
-surface particle.
+the quasi-compressibility.  The floor n0/4 on the fluid part of the diagonal keeps the
+row of a particle in a thin film on a wall (few fluid neighbours, many wall ones)
+well posed: it treats the missing fluid neighbours as air at P = 0.  Any particle with
+a quarter of a full neighbourhood of fluid — an interior corner included — is
+unaffected.
 """
 from __future__ import annotations
 
@@ -43,8 +47,8 @@ def number_unknowns(ptype, surface, row_of):
     return rows, particle_of_row
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8), cache=True, parallel=True)
-def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt):
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt, n0):
     """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
     rows = particle_of_row.shape[0]
     re2 = re * re
@@ -66,7 +70,7 @@ def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_in
     for r in prange(rows):
         i = particle_of_row[r]
         pos = counts[r] + 1
-        diag = diag_extra
+        diag = 0.0
         b = -source[i]
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
@@ -82,6 +86,10 @@ def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_in
                     pos += 1
             else:
                 b += w * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
+        floor = 0.25 * coef * n0
+        if diag < floor:
+            diag = floor
+        diag += diag_extra
         indices[counts[r]] = r
         data[counts[r]] = diag
         rhs[r] = b

@@ -20,7 +20,14 @@ class ParticleState:
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
-    def from_arrays(cls, x: np.ndarray, ptype: np.ndarray, v: np.ndarray | None = None, normal: np.ndarray | None = None) -> "ParticleState":
+    def from_arrays(
+        cls,
+        x: np.ndarray,
+        ptype: np.ndarray,
+        v: np.ndarray | None = None,
+        normal: np.ndarray | None = None,
+        depth: np.ndarray | None = None,
+    ) -> "ParticleState":
         x = np.ascontiguousarray(x, dtype=np.float64)
         n, dim = x.shape
         st = cls(dim)
@@ -29,6 +36,7 @@ class ParticleState:
         st.arrays["v"] = np.zeros((n, dim)) if v is None else np.ascontiguousarray(v, dtype=np.float64)
         st.arrays["p"] = np.zeros(n)
         st.arrays["normal"] = np.zeros((n, dim)) if normal is None else np.ascontiguousarray(normal, dtype=np.float64)
+        st.arrays["depth"] = np.zeros(n) if depth is None else np.ascontiguousarray(depth, dtype=np.float64)
         return st
 
     @property
@@ -41,6 +49,11 @@ class ParticleState:
                 raise KeyError(f"unknown field '{name}'; known: {sorted(FIELDS)}")
             if name not in self.arrays:
                 self.arrays[name] = allocate(name, self.n, self.dim)
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Drop the particles where ``mask`` is False from every array."""
+        for name, arr in self.arrays.items():
+            self.arrays[name] = np.ascontiguousarray(arr[mask])
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.arrays[name]

@@ -30,6 +30,7 @@ class ParticleSet:
     v: np.ndarray  # (N, D) m/s
     type: np.ndarray  # (N,) int8
     normal: np.ndarray  # (N, D) unit outward normal of walls, 0 for fluid
+    depth: np.ndarray  # (N,) depth of a wall particle below the solid surface (m), 0 for fluid
 
     def counts(self) -> dict[str, int]:
         return {name: int((self.type == k).sum()) for k, name in ((FLUID, "fluid"), (WALL, "wall"), (DUMMY, "dummy"))}
@@ -86,10 +87,12 @@ def build_particles(scene: Scene, l0: float, wall_layers: int, dummy_layers: int
     order = np.argsort(ptype, kind="stable")  # fluid first, then walls, then dummies
     x, v, ptype = x[order], v[order], ptype[order]
     normal = np.zeros_like(x)
+    depth = np.zeros(x.shape[0])
     solid = ptype != FLUID
     if solid.any():
         normal[solid] = surface_normals(scene.solids, x[solid], 0.25 * l0)
-    return ParticleSet(np.ascontiguousarray(x), np.ascontiguousarray(v), ptype, normal)
+        depth[solid] = -scene_distance(scene.solids, x[solid])
+    return ParticleSet(np.ascontiguousarray(x), np.ascontiguousarray(v), ptype, normal, depth)
 
 
 def surface_normals(solids, p: np.ndarray, h: float) -> np.ndarray:

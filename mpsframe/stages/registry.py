@@ -5,7 +5,7 @@ from __future__ import annotations
 from mpsframe.registry import Registry
 from mpsframe.stages.base import Stage, StageParams
 
-STAGE_KINDS = ("kernel", "free_surface", "ppe_source", "gradient", "solver", "collision")
+STAGE_KINDS = ("kernel", "free_surface", "ppe_source", "gradient", "solver", "collision", "shifting")
 
 _BUILTINS = {
     "kernel": ("mpsframe.stages.kernel.singularity_free", "mpsframe.stages.kernel.koshizuka", "mpsframe.stages.kernel.quadratic"),
@@ -14,6 +14,7 @@ _BUILTINS = {
     "gradient": ("mpsframe.stages.gradient.conservative", "mpsframe.stages.gradient.koshizuka", "mpsframe.stages.gradient.corrected_khayyer2011"),
     "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg"),
     "collision": ("mpsframe.stages.collision.none", "mpsframe.stages.collision.pairwise"),
+    "shifting": ("mpsframe.stages.shifting.none", "mpsframe.stages.shifting.fickian"),
 }
 
 

@@ -1,6 +1,6 @@
 """No collision model: the slot is empty and no phase is assembled for it.
 
-Usage: ``collision: {type: none}`` (the default).
+Usage: ``collision: {type: none}`` (the paper's choice; the default is ``pairwise``).
 """
 from __future__ import annotations
 

@@ -1,7 +1,10 @@
 """Pairwise collision of approaching particles closer than ``distance`` * l0
 (Koshizuka et al.'s MPS collision model); see :mod:`mpsframe.core.collision`.
 
-Usage: ``collision: {type: pairwise, distance: 0.5, restitution: 0.2}``.
+The default collision stage: without it, pairs that come closer than about 0.6 l0
+produce pressure spikes (the 1/r^2 of eqs. 4 and 13) that eject particles through
+walls in the dam-break tests.  Usage: ``collision: {type: pairwise, distance: 0.5,
+restitution: 0.2}``.
 """
 from __future__ import annotations
 

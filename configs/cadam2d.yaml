@@ -1,0 +1,41 @@
+# Case A (SPEC §2): 2D dam break over a triangular sill — the CADAM flume test.
+# x runs from the upstream (reservoir) wall; the gate at x = 15.5 m is removed at t = 0.
+# Measured depths: mpsframe/data/cadam_triangular_sill/ (digitized; cite the CADAM
+# project, Hiver 2000, as described in that folder's README).
+# Paper resolution: l0 = 0.02 m, dt = 0.002 s.  Coarser: --set numerics.l0=0.05
+parameters:
+  x_gate: 15.5        # m, gate position (reservoir length)
+  h_reservoir: 0.75   # m
+  x_toe: 25.5         # m, upstream toe of the sill (10 m downstream of the gate)
+  sill_height: 0.4    # m, apex 13 m downstream of the gate
+  sill_half_length: 3.0
+  h_pool: 0.15        # m, pool between the sill and the end wall
+  length: 38.0        # m, channel length
+scene:
+  name: cadam2d
+  dimension: 2
+  domain: {min: [0.0, 0.0], max: [=length, 2.0]}
+  fluid:
+    - {min: [0.0, 0.0], max: [=x_gate, =h_reservoir]}
+    - {min: [=x_toe + sill_half_length, 0.0], max: [=length, =h_pool]}
+  solids:
+    - {type: tank, min: [0.0, 0.0], max: [=length, 2.0]}
+    - type: bed_profile
+      points: [[=x_toe, 0.0], [=x_toe + sill_half_length, =sill_height], [=x_toe + 2 * sill_half_length, 0.0]]
+  gauges:
+    - {name: P1, position: [=x_gate + 4], reference: "cadam_triangular_sill:G4", bed: 0.0}
+    - {name: P2, position: [=x_gate + 10], reference: "cadam_triangular_sill:G10", bed: 0.0}
+    - {name: P3, position: [=x_gate + 13], reference: "cadam_triangular_sill:G13", bed: =sill_height}
+    - {name: P4, position: [=x_gate + 20], reference: "cadam_triangular_sill:G20", bed: 0.0}
+physics: {rho: 1000.0, nu: 1.01e-6, gravity: [0.0, -9.8]}
+numerics:
+  l0: 0.02
+  dt: 0.002
+  courant: 0.3        # dt is cut below 0.002 s only when max|v| dt / l0 would exceed 0.3
+run:
+  end_time: 40.0
+  gauge_interval: 0.02
+outputs:
+  - {type: snapshots_npz, every_s: 1.0}
+report:
+  profile_times: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]

@@ -1,0 +1,29 @@
+# Collapse of a water column, Martin & Moyce (1952), n^2 = 2: a column of width a and
+# height 2a against the left wall of a long tank, released at t = 0.
+# Surge front Z = x/a against T = t sqrt(2 g / a); compare with
+# mpsframe/data/martin_moyce_1952/ (tests/physics/test_collapse.py).
+# a = 0.1 m here (the experiment used 2.25 in); the front in M&M variables does not
+# depend on a when viscosity and surface tension are negligible.
+scene:
+  name: collapse2d
+  dimension: 2
+  domain: {min: [0.0, 0.0], max: [0.6, 0.4]}
+  fluid:
+    - {min: [0.0, 0.0], max: [0.1, 0.2]}
+  solids:
+    - {type: tank, min: [0.0, 0.0], max: [0.6, 0.4]}
+  gauges:
+    - {name: back_wall, position: [0.01]}
+    - {name: x2a, position: [0.2]}
+physics: {rho: 1000.0, nu: 1.01e-6}
+numerics:
+  l0: 0.005
+  dt: 0.001
+  courant: 0.2
+run:
+  end_time: 0.25
+  gauge_interval: 0.005
+outputs:
+  - {type: snapshots_npz, every_s: 0.01}
+report:
+  profile_times: [0.05, 0.1, 0.15, 0.2]

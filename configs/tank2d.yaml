@@ -1,0 +1,18 @@
+# Hydrostatic 2D tank: 1 m of water at rest in a 0.5 m wide tank.  After settling the
+# pressure near the bottom should be rho g H and the particles should stay at rest.
+scene:
+  name: tank2d
+  dimension: 2
+  domain: {min: [0.0, 0.0], max: [0.5, 1.5]}
+  fluid:
+    - {min: [0.0, 0.0], max: [0.5, 1.0]}
+  solids:
+    - {type: tank, min: [0.0, 0.0], max: [0.5, 1.5]}
+  gauges:
+    - {name: centre, position: [0.25]}
+numerics:
+  l0: 0.025
+  dt: 0.002
+run:
+  end_time: 5.0
+  gauge_interval: 0.05

@@ -1,0 +1,1 @@
+"""Built-in particle shifting stages."""
