@@ -11,6 +11,7 @@ the integer index of each point, so "how many layers inside the block" is an exa
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -123,8 +124,6 @@ def lattice_offsets(dim: int, re_in_l0: float, upper_only: bool = False, lower_h
     m = int(math.ceil(re_in_l0))
     out = []
     ranges = [range(-m, m + 1)] * dim
-    import itertools
-
     for k in itertools.product(*ranges):
         r2 = sum(c * c for c in k)
         if r2 == 0 or r2 >= re_in_l0 * re_in_l0:
@@ -160,7 +159,7 @@ def ppe_takes_n0() -> bool:
     return "n0" in inspect.signature(getattr(assemble_ppe, "py_func", assemble_ppe)).parameters
 
 
-def reference_case(kernel: str, dim: int) -> dict[str, np.ndarray]:
+def reference_case(kernel: str, dim: int, gradients=None) -> dict[str, np.ndarray]:
     """A tiny jittered block of fluid on a floor of wall particles, and every operator of
     the core and every registered gradient stage evaluated on it.  Run both compiled and
     under ``NUMBA_DISABLE_JIT=1`` (the reference path of DESIGN §3) and compared."""
@@ -190,7 +189,7 @@ def reference_case(kernel: str, dim: int) -> dict[str, np.ndarray]:
     compute_divergence(x, v, ptype, nb.start, nb.index, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, out["div"])
     out["asym"] = np.zeros_like(x)
     compute_asymmetry(x, nb.start, nb.index, ctx.kernel, ctx.re_n, dim / ctx.n0, out["asym"])
-    for name in names("gradient"):
+    for name in names("gradient") if gradients is None else gradients:
         st = state_of(x, ptype=ptype, v=v, normal=normal, fields=["grad_p"])
         st["p"][:] = p
         REGISTRIES["gradient"].get(name)().build(ctx)(st, nb, DT)
@@ -207,11 +206,11 @@ def reference_case(kernel: str, dim: int) -> dict[str, np.ndarray]:
     return out
 
 
-def save_reference_cases(path: str) -> None:
-    """All kernels x dims of :func:`reference_case` into one .npz (keys kernel/dim/name)."""
+def save_reference_cases(path: str, kernels, gradients) -> None:
+    """The given kernels x dims of :func:`reference_case` into one .npz (keys kernel/dim/name)."""
     arrays = {}
-    for kernel in names("kernel"):
+    for kernel in kernels:
         for dim in (2, 3):
-            for key, val in reference_case(kernel, dim).items():
+            for key, val in reference_case(kernel, dim, gradients).items():
                 arrays[f"{kernel}/{dim}/{key}"] = val
     np.savez(path, **arrays)

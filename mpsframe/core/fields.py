@@ -33,7 +33,7 @@ FIELDS: dict[str, FieldSpec] = {
         FieldSpec("n", np.float64, False, "1", "number density at the predicted positions, SPEC eq. (5)"),
         FieldSpec("n_k", np.float64, False, "1", "number density at the start-of-step positions"),
         FieldSpec("surface", np.bool_, False, "-", "free-surface flag, SPEC eq. (14)-(16)"),
-        FieldSpec("asymmetry", np.float64, True, "1/m", "neighbour asymmetry vector F, SPEC eq. (15)"),
+        FieldSpec("asymmetry", np.float64, True, "1", "neighbour asymmetry vector F, SPEC eq. (15)"),
         FieldSpec("source", np.float64, False, "Pa/m^2", "right-hand side of the PPE, SPEC eq. (10)/(13)"),
         FieldSpec("grad_p", np.float64, True, "Pa/m", "pressure gradient, SPEC eq. (4)"),
         FieldSpec("accel", np.float64, True, "m/s^2", "explicit acceleration (viscosity + gravity), SPEC eq. (8)"),

@@ -60,6 +60,6 @@ def laplacian_lambda(dim: int, l0: float, re: float, weight) -> float:
 
 
 def surface_asymmetry0(dim: int, l0: float, re: float, weight, n0: float) -> float:
-    """|F|0 (1/m) of a particle on a flat free surface of the lattice — SPEC eq. (15)."""
+    """|F|0 (dimensionless) of a particle on a flat free surface of the lattice — SPEC eq. (15)."""
     _, _, f = _sums(stencil_offsets(dim, l0, re, half_space=True), weight, re)
     return float(dim / n0 * math.sqrt((f**2).sum()))

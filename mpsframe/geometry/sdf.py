@@ -1,8 +1,9 @@
 """Signed distance (m) of points to the solids of a scene: negative inside.
 
 Exact for boxes, tanks, bed profiles and prisms; union is the minimum and difference
-max(base, -subtract), which are exact outside and never overestimate the depth inside —
-enough to pick the wall and dummy layers, which only need the depth below a surface.
+max(base, -subtract): both have the right sign everywhere and never overestimate the
+depth inside (outside they may underestimate the distance) — enough to pick the wall
+and dummy layers, which only need the sign and the depth below a surface.
 Points are arrays of shape (M, D).
 """
 from __future__ import annotations

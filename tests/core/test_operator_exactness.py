@@ -49,9 +49,9 @@ def test_number_density_interior_and_top_layer(dim, kernel):
     missing = sum(ctx.kernel(float(np.linalg.norm(k)) * H.L0, ctx.re_n) for k in above)
     assert top.sum() > 3
     assert np.abs(n[top] - (ctx.n0 - missing)).max() < 1e-12 * ctx.n0
-    assert n[top].max() < 0.9 * ctx.n0
-    if kernel == H.DEFAULT_KERNEL:  # the paper's kernel: a flat surface lies below 0.8 n0 (eq. 16 band)
-        assert n[top].max() < 0.8 * ctx.n0
+    # a flat free surface lies below 0.8 n0, the lower edge of the band of eq. (16)
+    # (0.67-0.74 n0 for the built-in kernels)
+    assert n[top].max() < 0.8 * ctx.n0
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

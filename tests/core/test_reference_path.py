@@ -17,6 +17,8 @@ import pytest
 import lattice_helpers as H
 
 TESTS = Path(H.__file__).resolve().parent
+KERNELS = H.names("kernel")
+GRADIENTS = H.names("gradient")
 
 
 @pytest.fixture(scope="module")
@@ -27,16 +29,16 @@ def reference(tmp_path_factory):
             "import lattice_helpers as H\n"
             "from mpsframe.core.operators import compute_number_density as f\n"
             "assert not hasattr(f, 'signatures'), 'compiled dispatcher under NUMBA_DISABLE_JIT'\n"
-            f"H.save_reference_cases({str(out)!r})\n")
+            f"H.save_reference_cases({str(out)!r}, {KERNELS!r}, {GRADIENTS!r})\n")
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return dict(np.load(out))
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-@pytest.mark.parametrize("kernel", H.names("kernel"))
+@pytest.mark.parametrize("kernel", KERNELS)
 def test_no_jit_matches_jit(reference, kernel, dim):
-    jit = H.reference_case(kernel, dim)
+    jit = H.reference_case(kernel, dim, GRADIENTS)
     for key, val in jit.items():
         ref = reference[f"{kernel}/{dim}/{key}"]
         assert ref.shape == val.shape, key
@@ -45,4 +47,4 @@ def test_no_jit_matches_jit(reference, kernel, dim):
         else:
             scale = max(np.abs(val).max(), 1e-300)
             assert np.abs(ref - val).max() <= 1e-12 * scale, (key, np.abs(ref - val).max(), scale)
-    assert np.abs(jit["n"]).max() > 0 and np.abs(jit["grad_conservative" if "conservative" in H.names("gradient") else "n"]).max() > 0
+    assert np.abs(jit["n"]).max() > 0 and all(np.abs(jit[f"grad_{g}"]).max() > 0 for g in GRADIENTS)

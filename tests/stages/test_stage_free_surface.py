@@ -30,7 +30,7 @@ def _detect(name, ctx, x, ptype=None, params=None):
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("name", DETECTORS)
 def test_resting_block_boundary_marked_interior_not(name, dim, kernel):
-    ctx = H.make_context(dim, kernel)
+    ctx = H.make_context(dim, kernel, re_grad=2.4)  # distinct radii: only re_n may matter
     shape = H.SHAPE[dim]
     x, idx = H.block(shape)
     st = _detect(name, ctx, x)

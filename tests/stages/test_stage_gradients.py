@@ -2,7 +2,8 @@
 
 What each form guarantees, and what is asserted:
 - every registered gradient: exact (1e-9 relative) at interior particles, whose stencil
-  at re_grad is complete and symmetric;
+  at re_grad is complete and symmetric (with re_grad = 2.4 l0 != re_n, so the n0 of the
+  wrong radius would show);
 - ``corrected`` with ``reference: self``: exact also on the one-sided stencils of the
   block's boundary layers (top, sides, edges) — everywhere the normalised moment matrix
   is invertible (det > min_determinant; computed independently here);
@@ -28,8 +29,8 @@ def _slope(dim):
     return np.array([300.0, -9800.0]) if dim == 2 else np.array([300.0, -200.0, -9800.0])
 
 
-def _run(name, dim, p_of_x, params=None, kernel=H.DEFAULT_KERNEL, shape=None):
-    ctx = H.make_context(dim, kernel)
+def _run(name, dim, p_of_x, params=None, kernel=H.DEFAULT_KERNEL, shape=None, re_grad=H.RE_GRAD):
+    ctx = H.make_context(dim, kernel, re_grad=re_grad)
     shape = H.SHAPE[dim] if shape is None else shape
     x, idx = H.block(shape)
     nb = H.neighbours(x, H.max_radius(ctx))
@@ -48,13 +49,15 @@ def _run(name, dim, p_of_x, params=None, kernel=H.DEFAULT_KERNEL, shape=None):
 def test_linear_pressure_exact_in_interior(name, dim, kernel):
     a = _slope(dim)
     p0 = 1e4 + np.abs(a).sum() * 1.0  # p > 0 on the whole block (< 1 m across)
-    ctx, shape, x, idx, grad = _run(name, dim, lambda x: p0 + x @ a, kernel=kernel)
-    interior = H.layers_inside(idx, shape) >= H.layers_for(H.RE_GRAD)
+    # re_grad differs from re_n, so a stage normalising by n0 instead of n0_grad fails
+    ctx, shape, x, idx, grad = _run(name, dim, lambda x: p0 + x @ a, kernel=kernel, re_grad=2.4)
+    assert ctx.n0_grad != pytest.approx(ctx.n0, rel=1e-3)
+    interior = H.layers_inside(idx, shape) >= H.layers_for(2.4)
     assert interior.sum() > 10
     err = np.linalg.norm(grad[interior] - a, axis=1).max() / np.linalg.norm(a)
     assert err < 1e-9, err
     # a uniform pressure has no gradient in the interior
-    _, _, _, _, grad0 = _run(name, dim, lambda x: np.full(x.shape[0], p0), kernel=kernel)
+    _, _, _, _, grad0 = _run(name, dim, lambda x: np.full(x.shape[0], p0), kernel=kernel, re_grad=2.4)
     assert np.abs(grad0[interior]).max() < 1e-9 * np.linalg.norm(a)
 
 

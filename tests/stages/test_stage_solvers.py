@@ -54,7 +54,10 @@ def _solver(name, **params):
 def system(request):
     A = SYSTEMS[request.param]()
     assert abs(A - A.T).max() <= 1e-12 * abs(A).max()
-    assert np.all(np.linalg.eigvalsh(A.toarray()) > 0)  # SPD
+    # SPD by Gershgorin: symmetric, positive diagonal, strictly diagonally dominant
+    diag = A.diagonal()
+    off = np.asarray(abs(A).sum(axis=1)).ravel() - np.abs(diag)
+    assert np.all(diag > off)
     return A
 
 

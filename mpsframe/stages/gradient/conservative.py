@@ -2,8 +2,9 @@
 
     <grad P>_i = D/n0 sum_j (P_i + P_j)/|r_ij|^2 (r_j - r_i) W(r_ij)
 
-Pairwise antisymmetric (the force of j on i equals minus that of i on j).  Dummy
-particles carry no pressure and are skipped.  Usage: ``gradient: {type: conservative}``.
+Pairwise antisymmetric between fluid particles (the force of j on i equals minus that
+of i on j).  Wall and dummy neighbours enter with the pressure of the wall model
+(:mod:`mpsframe.core.boundary`).  Usage: ``gradient: {type: conservative}``.
 """
 from __future__ import annotations
 

@@ -4,12 +4,16 @@ Khayyer & Gotoh (2011):
     <grad P>_i = C_i . D/n0 sum_j (P_j - Pref_i)/|r_ij|^2 (r_j - r_i) W(r_ij),
     C_i = [ D/n0 sum_j (r_j - r_i) (x) (r_j - r_i) / |r_ij|^2 W(r_ij) ]^-1
 
-``Pref_i`` is the neighbourhood minimum (``reference: min``, Koshizuka's stabilising
-choice) or P_i itself (``reference: self``).  The matrix C_i makes the gradient of any
-linear field exact even where the neighbourhood is one-sided — on the free surface and
-next to walls — where the uncorrected forms give surface particles only about half of
-the support they need against gravity.  Where the moment matrix is nearly singular
-(an isolated particle), C_i falls back to the identity.  Walls enter with the wall model's pressure.
+``Pref_i`` is P_i itself (``reference: self``) or the neighbourhood minimum
+(``reference: min``, Koshizuka's stabilising choice).  With ``self`` the matrix C_i makes
+the gradient of any linear field exact even where the neighbourhood is one-sided — on
+the free surface and next to walls — where the uncorrected forms give surface
+particles only about half of the support they need against gravity.  With ``min`` the
+extra term (P_i - Pmin_i) C_i sum r_ij/r^2 W adds a repulsion where the neighbourhood is
+one-sided; it vanishes in the interior and where P_i is the minimum (a surface
+particle).  Where det(C_i^-1) < ``min_determinant``^(D/2) (a nearly isolated particle)
+the correction falls back to the identity.  Walls enter with the wall model's pressure;
+walls whose extrapolated pressure is not positive (above the free surface) are left out.
 Usage: ``gradient: {type: corrected, reference: min}``.
 """
 from __future__ import annotations
@@ -32,7 +36,7 @@ from mpsframe.stages.registry import register
 
 class CorrectedParams(StageParams):
     reference: Literal["min", "self"] = Field("min", description="pressure subtracted from P_j: neighbourhood minimum or P_i")
-    min_determinant: float = Field(0.05, ge=0, description="below this det of the normalised moment matrix use no correction (1)")
+    min_determinant: float = Field(0.05, ge=0, description="use no correction where det of the normalised moment matrix is below this^(D/2) (1)")
 
 
 @njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, boolean, F8, F2), cache=True, parallel=True)
@@ -108,7 +112,7 @@ class Corrected(Stage):
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
         rho, g = ctx.rho, ctx.gravity
         use_min = self.params.reference == "min"
-        min_det = self.params.min_determinant
+        min_det = self.params.min_determinant ** (ctx.dim / 2)
 
         def gradient(state, nbrs, dt):
             corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, use_min, min_det, state["grad_p"])

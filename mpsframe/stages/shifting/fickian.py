@@ -5,8 +5,9 @@ After each step every fluid particle moves by
     dr_i = coefficient * l0 * F_i / |F|0 ,   |dr_i| <= max_shift * l0,
 
 where F_i is the neighbour-asymmetry vector of eq. (15) (it points from the crowded
-side towards the sparse one) and |F|0 its value on a flat free surface.  On a regular lattice F = 0
-and nothing moves; where particles cluster or open gaps the shift restores an even
+side towards the sparse one) and |F|0 its value on a flat free surface.  Two or more layers inside a regular
+lattice F = 0 and nothing moves (the layer under a resting free surface creeps outward
+by about 6e-4 l0 per step at the defaults); where particles cluster or open gaps the shift restores an even
 spacing, which removes the particle-scale noise that otherwise grows in the pressure
 projection (clustering, the zig-zag sliding of neighbouring columns).  Free-surface
 particles move only along the surface (the component along F is removed), so the

@@ -1,0 +1,56 @@
+"""Collapse of a water column against Martin & Moyce (1952), n^2 = 2
+(configs/collapse2d.yaml; data in mpsframe/data/martin_moyce_1952/, tabulated front).
+
+Surge front Z = x/a against T = t sqrt(2g/a).  Fast test: the run reaches T = 3 with
+the front advancing and no particle lost.  Validation (marked): the issue's target of
+10 % agreement with the measurements at every tabulated T <= 3.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from _sim import advance_to, fluid, simulation
+from mpsframe.references import load_martin_moyce_front
+
+A = 0.1  # m, column width of configs/collapse2d.yaml
+G = 9.8
+
+
+def front(sim) -> float:
+    """Z = (rightmost fluid particle near the bed + l0/2) / a."""
+    x = sim.state["x"][fluid(sim)]
+    near_bed = x[:, 1] < 0.25 * A
+    return float((x[near_bed, 0].max() + 0.5 * sim.ctx.l0) / A)
+
+
+def run_fronts(T_list, *overrides):
+    sim = simulation("collapse2d.yaml", *overrides)
+    n_fluid = int(fluid(sim).sum())
+    out = []
+    for T in T_list:
+        advance_to(sim, T / np.sqrt(2 * G / A))
+        out.append(front(sim))
+    return np.array(out), sim, n_fluid
+
+
+def test_collapse_reaches_T3_front_advancing():
+    T_list = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+    Z, sim, n_fluid = run_fronts(T_list, "numerics.l0=0.01")
+    assert np.all(np.diff(Z) > 0), f"front not advancing: {Z}"
+    assert Z[0] > 1.0 and Z[-1] > 3.0, Z
+    assert int(fluid(sim).sum()) == n_fluid  # nothing left the tank
+    # the measured front, as a loose physical bound: never behind it, never twice as far
+    T_m, Z_m = load_martin_moyce_front()
+    measured = np.interp(T_list, T_m, Z_m)
+    assert np.all(Z > 0.9 * measured) and np.all(Z < 2.0 * measured), (Z, measured)
+
+
+@pytest.mark.validation
+def test_front_within_10_percent_of_martin_moyce_up_to_T3():
+    T_m, Z_m = load_martin_moyce_front()
+    T_list = [T for T in T_m if 0.5 <= T <= 3.0]
+    Z, _, _ = run_fronts(T_list)
+    err = (Z - np.interp(T_list, T_m, Z_m)) / np.interp(T_list, T_m, Z_m)
+    table = ", ".join(f"T={T:.2f}: {100 * e:+.1f}%" for T, e in zip(T_list, err))
+    assert np.all(np.abs(err) < 0.10), table
