@@ -151,7 +151,7 @@ def build_simulation(res: Resolved) -> Simulation:
     t_compile = time.perf_counter()
     kernel = res.stages["kernel"].build(scene_context(res))
     ctx = scene_context(res, kernel)
-    particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers)
+    particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0)
     state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal, particles.depth)
     sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
     sim.phases = _assemble_phases(sim)
@@ -228,6 +228,10 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     if has_walls:
         phases.append(Phase("wall_clearance_predicted", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))
+    if collide is not None:
+        # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
+        # before their 1/r^2 terms reach the source and the gradient
+        phases.append(Phase("collision", lambda dt: collide(st, sim.nbrs, dt), stages["collision"].fields_read(), stages["collision"].writes))
     phases.append(Phase(
         "number_density",  # n* at r*, eq. (5)
         lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n"]),
@@ -276,8 +280,6 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
 
-    if collide is not None:
-        phases.append(Phase("collision", lambda dt: collide(st, sim.nbrs, dt), stages["collision"].fields_read(), stages["collision"].writes))
 
     if shift is not None:
         phases.append(Phase("shifting", lambda dt: shift(st, sim.nbrs, dt), stages["shifting"].fields_read(), stages["shifting"].writes))

@@ -43,8 +43,16 @@ def _axis_points(lo: float, hi: float, l0: float) -> np.ndarray:
     return c[(c >= lo - 1e-9 * l0) & (c <= hi + 1e-9 * l0)]
 
 
-def build_particles(scene: Scene, l0: float, wall_layers: int, dummy_layers: int, chunk: int = 2_000_000) -> ParticleSet:
-    """Generate fluid, wall and dummy particles of ``scene`` at spacing ``l0`` (m)."""
+def build_particles(
+    scene: Scene, l0: float, wall_layers: int, dummy_layers: int, clearance: float = 0.0, chunk: int = 2_000_000
+) -> ParticleSet:
+    """Generate fluid, wall and dummy particles of ``scene`` at spacing ``l0`` (m).
+
+    Fluid lattice points closer than ``clearance`` (m) to a solid surface are left
+    out — on a sloping bed the lattice puts some of them almost on the surface, where
+    the wall clearance of the time step would push them out with a jolt.  Surfaces at
+    multiples of l0 keep their first fluid layer (at l0/2) for any clearance <= l0/2.
+    """
     d = scene.dimension
     margin = (wall_layers + dummy_layers) * l0
     lo = np.asarray(scene.domain.min, float) - margin
@@ -68,8 +76,10 @@ def build_particles(scene: Scene, l0: float, wall_layers: int, dummy_layers: int
         vel = np.zeros_like(p)
         in_domain = np.all((p >= dom_lo) & (p <= dom_hi), axis=1)
         for block in scene.fluid:
-            inside = np.all((p >= np.asarray(block.min)) & (p <= np.asarray(block.max)), axis=1)
-            inside &= (dist > 0) & in_domain & ~fluid
+            # half-open [min, max): a lattice centre on a block face belongs to one block only
+            tol = 1e-9 * l0
+            inside = np.all((p >= np.asarray(block.min) - tol) & (p < np.asarray(block.max) - tol), axis=1)
+            inside &= (dist > 0) & (dist >= clearance - 1e-9 * l0) & in_domain & ~fluid
             if block.velocity is not None:
                 vel[inside] = np.asarray(block.velocity, float)
             fluid |= inside

@@ -1,0 +1,75 @@
+"""Every config in configs/ validates, builds the particles it should, and runs.
+
+Particle counts are checked against an independent count of lattice centres inside
+the stated fluid volumes (minus solids), and against volume / l0^D.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mpsframe.assembly.pipeline import build_simulation
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.geometry.lattice import build_particles
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+ALL = sorted(p.name for p in CONFIGS.glob("*.yaml"))
+
+
+def centres(lo: float, hi: float, l0: float) -> np.ndarray:
+    """Lattice centres (i + 1/2) l0 in [lo, hi)."""
+    i = np.arange(np.floor(lo / l0) - 1, np.ceil(hi / l0) + 1)
+    c = (i + 0.5) * l0
+    return c[(c >= lo - 1e-9 * l0) & (c < hi - 1e-9 * l0)]
+
+
+def test_every_config_is_listed():
+    assert {"cadam2d.yaml", "bend90.yaml", "building3d.yaml", "collapse2d.yaml", "tank2d.yaml"} <= set(ALL)
+
+
+@pytest.mark.parametrize("name", [n for n in ALL if n != "bend90.yaml"])
+def test_config_validates_and_runs_two_steps(name):
+    overrides = ["numerics.l0=0.05"] if name in ("cadam2d.yaml", "building3d.yaml") else []
+    sim = build_simulation(resolve_file(CONFIGS / name, overrides))
+    for _ in range(2):
+        sim.step(sim.choose_dt())
+    assert sim.step_index == 2 and np.isfinite(sim.state["p"]).all()
+
+
+def test_bend90_runs_two_steps_coarse():
+    sim = build_simulation(resolve_file(CONFIGS / "bend90.yaml", ["numerics.l0=0.06"]))
+    for _ in range(2):
+        sim.step(sim.choose_dt())
+    assert sim.step_index == 2
+
+
+def test_cadam2d_counts_at_paper_resolution():
+    res = resolve_file(CONFIGS / "cadam2d.yaml")
+    cfg = res.config
+    l0 = cfg.numerics.l0
+    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
+    n_fluid = ps.counts()["fluid"]
+    # reservoir: 15.5 m x 0.75 m; pool: 0.15 m deep from the sill's falling face to x = 38 m
+    xs, zs = centres(0.0, 15.5, l0), centres(0.0, 0.75, l0)
+    reservoir = xs.size * zs.size
+    px, pz = np.meshgrid(centres(28.5, 38.0, l0), centres(0.0, 0.15, l0), indexing="ij")
+    sill = np.interp(px, [25.5, 28.5, 31.5], [0.0, 0.4, 0.0])
+    pool = int((pz > sill).sum())
+    assert abs(n_fluid - (reservoir + pool)) <= 0.01 * (reservoir + pool), (n_fluid, reservoir, pool)
+    volume = 15.5 * 0.75 + (38.0 - 31.5) * 0.15 + 0.5 * (31.5 - 30.375) * 0.15
+    assert abs(n_fluid * l0**2 - volume) / volume < 0.02  # 0.75 m is 37.5 layers at 0.02 m
+
+
+def test_bend90_counts_at_paper_resolution():
+    res = resolve_file(CONFIGS / "bend90.yaml")
+    cfg = res.config
+    l0 = cfg.numerics.l0
+    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
+    c = ps.counts()
+    expected = centres(0, 2.39, l0).size * centres(0, 2.44, l0).size * centres(0, 0.58, l0).size
+    assert abs(c["fluid"] - expected) <= 0.01 * expected
+    assert abs(c["fluid"] - 2.39 * 2.44 * 0.58 / l0**3) / c["fluid"] < 0.01
+    # walls surround the reservoir and the channel only: fewer than the fluid
+    assert 0 < c["wall"] < c["fluid"]
