@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from numba import njit, prange
 
+from mpsframe.core.operators import distance2
+
 
 @njit(cache=True, inline="always")
 def wall_pressure_offset(x, v, normal, i, j, rho, g, dt):
@@ -45,6 +47,20 @@ def pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt):
         return p[j]
     pw = p[i] + wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
     return pw if pw > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt):
+    """min(P_i, pressures seen at the neighbours within sqrt(re2)) (Pa) — the P_min of
+    Koshizuka's gradient."""
+    pmin = p[i]
+    for k in range(nbr_start[i], nbr_start[i + 1]):
+        j = nbr_index[k]
+        if distance2(x, i, j) < re2:
+            pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
+            if pj < pmin:
+                pmin = pj
+    return pmin
 
 
 @njit(cache=True, parallel=True)

@@ -26,7 +26,7 @@ from numba import njit, prange
 from numba.types import boolean, void
 from pydantic import Field
 
-from mpsframe.core.boundary import pressure_seen
+from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
 from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
@@ -48,14 +48,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
             out[i, d] = 0.0
         if ptype[i] != FLUID:
             continue
-        pref = p[i]
-        if use_min:
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                j = nbr_index[k]
-                if distance2(x, i, j) < re2:
-                    pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
-                    if pj < pref:
-                        pref = pj
+        pref = lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt) if use_min else p[i]
         m = np.zeros((3, 3))
         gsum = np.zeros(3)
         for k in range(nbr_start[i], nbr_start[i + 1]):

@@ -1,0 +1,42 @@
+"""Case A at l0 = 0.05 m for 8 s: the surge reaches P1 within 0.3 s of the measured
+arrival (CADAM, digitized; mpsframe/data/cadam_triangular_sill/).
+
+Marked ``validation``: at present the run does not survive 8 s — a particle of the thin
+pool wedge on the sill's downstream slope is ejected out of the domain at t ~ 1.3 s
+(see the closing notes); the arrival at P1 (1.06 s against 1.34 s) is inside the
+tolerance in the part that runs.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mpsframe.assembly.pipeline import build_simulation
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.core.gauges import measure_depths
+from mpsframe.references import load_gauge_reference
+from mpsframe.report.metrics import arrival_time
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+
+
+@pytest.mark.validation
+def test_coarse_case_a_reaches_p1_on_time():
+    sim = build_simulation(resolve_file(CONFIGS / "cadam2d.yaml", ["numerics.l0=0.05", "run.end_time=8"]))
+    gauge = np.array([[19.5]])
+    out = np.zeros(1)
+    ts, hs = [], []
+    t_next = 0.0
+    while sim.t < 8.0 - 1e-9:
+        sim.step(sim.choose_dt(t_next + 0.02))
+        if sim.t >= t_next + 0.02 - 1e-9:
+            t_next = sim.t
+            measure_depths(sim.state["x"], sim.state["type"], gauge, 2 * sim.ctx.l0, sim.ctx.l0, out)
+            ts.append(sim.t)
+            hs.append(out[0])
+    t_meas, h_meas = load_gauge_reference("cadam_triangular_sill:G4")
+    arrival_sim = arrival_time(np.array(ts), np.array(hs), 0.01, baseline=0.0)
+    arrival_meas = arrival_time(t_meas, h_meas, 0.01, baseline=0.0)
+    assert arrival_sim is not None and abs(arrival_sim - arrival_meas) <= 0.3, (arrival_sim, arrival_meas)
