@@ -23,7 +23,7 @@ from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.neighbours import build_neighbour_list
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
-from mpsframe.core.ppe import assemble_ppe, gather_pressure, number_unknowns, scatter_pressure
+from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
 from mpsframe.geometry.lattice import ParticleSet, build_particles
 from mpsframe.stages.base import BuildContext
@@ -226,8 +226,6 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
         enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.nbrs.start, sim.nbrs.index, clearance, 2.0 * num.l0)
 
-    if has_walls:
-        phases.append(Phase("wall_clearance_predicted", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))
     if collide is not None:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
         # before their 1/r^2 terms reach the source and the gradient
@@ -247,10 +245,17 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         if row_of is None or row_of.shape[0] != st.n:
             row_of = system["row_of"] = np.empty(st.n, dtype=np.int64)
         rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
-        indptr, indices, data, rhs = assemble_ppe(
-            st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
-            weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
-        )
+        if num.laplacian == "corrected":
+            indptr, indices, data, rhs = assemble_ppe_corrected(
+                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+                weight, ctx.re_lap, lap_coef, ctx.re_grad, dim / ctx.n0_grad, qc / (dt * dt), st["source"], ctx.rho,
+                gravity, dt, ctx.n0_lap,
+            )
+        else:
+            indptr, indices, data, rhs = assemble_ppe(
+                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+                weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
+            )
         system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
         system["b"] = rhs
         system["rows"] = particle_of_row

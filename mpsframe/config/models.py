@@ -250,7 +250,10 @@ class Numerics(Strict):
     re_laplacian: float | None = Field(None, gt=1, description="influence radius of the Laplacian (eq. 6), in l0; default 4.0 in 2D, 3.1 in 3D")
     wall_layers: int | None = Field(None, ge=1, description="wall particle layers inside solids; default floor of the largest influence radius")
     dummy_layers: int = Field(0, ge=0, description="extra outer layers (type dummy) beyond the wall layers")
-    wall_clearance: float = Field(0.5, ge=0, lt=1, description="closest approach of a fluid particle to a solid surface, in l0")
+    wall_clearance: float = Field(0.3, ge=0, le=0.5, description="closest approach of a fluid particle to a solid surface, in l0 (a resting particle sits at 0.5)")
+    laplacian: Literal["standard", "corrected"] = Field(
+        "standard", description="PPE Laplacian: eq. (6) as written, or first-order-consistent (needs a non-symmetric solver, e.g. bicgstab)"
+    )
     compressibility: float = Field(1e-12, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
     clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")
     stages: Stages = Field(default_factory=Stages)

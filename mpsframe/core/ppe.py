@@ -119,3 +119,112 @@ def gather_pressure(p, particle_of_row, out):
     """Initial guess for the solver: last step's pressure of each row's particle."""
     for r in range(particle_of_row.shape[0]):
         out[r] = p[particle_of_row[r]]
+
+
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef,
+                           re_grad, coef_grad, diag_extra, source, rho, g, dt, n0):
+    """PPE with a first-order-consistent Laplacian: the weights of eq. (6) minus their
+    first moment times the corrected gradient (Khayyer & Gotoh 2011 corrective matrix),
+
+        L_i P = sum_j a_ij (P_j - P_i),
+        a_ij = c W(r_ij) - c (C_i m_i).(r_j - r_i) (D/n0g) W_g(r_ij)/|r_ij|^2,
+        m_i = sum_j (r_j - r_i) W(r_ij),  C_i = [D/n0g sum_j r_ij (x) r_ij / |r_ij|^2 W_g]^-1,
+
+    so L_i of any linear field is 0 on any particle arrangement — the plain eq. (6) is
+    exact only on a symmetric one, and its error on a sheared lattice turns the
+    hydrostatic pressure into a force that feeds the shear.  The matrix is not
+    symmetric: use a BiCGSTAB-type solver.  Walls enter through b_ij as in
+    :func:`assemble_ppe`; the n0/4 floor applies to the plain part of the diagonal.
+    """
+    rows = particle_of_row.shape[0]
+    dim = x.shape[1]
+    r_max = re if re > re_grad else re_grad
+    rm2 = r_max * r_max
+    re2 = re * re
+    rg2 = re_grad * re_grad
+    counts = np.zeros(rows + 1, dtype=np.int64)
+    for r in prange(rows):
+        i = particle_of_row[r]
+        c = 1
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            if row_of[j] >= 0 and distance2(x, i, j) < rm2:
+                c += 1
+        counts[r + 1] = c
+    for r in range(rows):
+        counts[r + 1] += counts[r]
+    nnz = counts[rows]
+    indices = np.empty(nnz, dtype=np.int32)
+    data = np.empty(nnz, dtype=np.float64)
+    rhs = np.empty(rows, dtype=np.float64)
+    for r in prange(rows):
+        i = particle_of_row[r]
+        m = np.zeros(3)
+        mg = np.zeros((3, 3))
+        w_fluid = 0.0
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            r2 = distance2(x, i, j)
+            if r2 <= 0.0:
+                continue
+            if r2 < re2:
+                w = weight(math.sqrt(r2), re)
+                if ptype[j] == FLUID:
+                    w_fluid += w
+                for a in range(dim):
+                    m[a] += (x[j, a] - x[i, a]) * w
+            if r2 < rg2:
+                wg = weight(math.sqrt(r2), re_grad) / r2
+                for a in range(dim):
+                    for b in range(dim):
+                        mg[a, b] += wg * (x[j, a] - x[i, a]) * (x[j, b] - x[i, b])
+        q = np.zeros(3)
+        for a in range(dim):
+            for b in range(dim):
+                mg[a, b] *= coef_grad
+        if dim == 2:
+            det = mg[0, 0] * mg[1, 1] - mg[0, 1] * mg[1, 0]
+            if det > 0.05:
+                q[0] = (mg[1, 1] * m[0] - mg[0, 1] * m[1]) / det
+                q[1] = (-mg[1, 0] * m[0] + mg[0, 0] * m[1]) / det
+        else:
+            det = (mg[0, 0] * (mg[1, 1] * mg[2, 2] - mg[1, 2] * mg[2, 1])
+                   - mg[0, 1] * (mg[1, 0] * mg[2, 2] - mg[1, 2] * mg[2, 0])
+                   + mg[0, 2] * (mg[1, 0] * mg[2, 1] - mg[1, 1] * mg[2, 0]))
+            if det > 0.0112:
+                inv = np.linalg.inv(mg)
+                for a in range(3):
+                    for b in range(3):
+                        q[a] += inv[a, b] * m[b]
+        pos = counts[r] + 1
+        diag = 0.0
+        b = -source[i]
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_index[k]
+            r2 = distance2(x, i, j)
+            if r2 >= rm2 or r2 <= 0.0:
+                continue
+            aij = 0.0
+            if r2 < re2:
+                aij += coef * weight(math.sqrt(r2), re)
+            if r2 < rg2:
+                qr = 0.0
+                for a in range(dim):
+                    qr += q[a] * (x[j, a] - x[i, a])
+                aij -= coef * coef_grad * qr * weight(math.sqrt(r2), re_grad) / r2
+            if ptype[j] == FLUID:
+                diag += aij
+                if row_of[j] >= 0:
+                    indices[pos] = row_of[j]
+                    data[pos] = -aij
+                    pos += 1
+            else:
+                b += aij * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
+        floor = 0.25 * n0 - w_fluid
+        if floor > 0.0:
+            diag += coef * floor
+        indices[counts[r]] = r
+        data[counts[r]] = diag + diag_extra
+        rhs[r] = b
+    return counts, indices, data, rhs

@@ -1,10 +1,9 @@
 """Case A at l0 = 0.05 m for 8 s: the surge reaches P1 within 0.3 s of the measured
 arrival (CADAM, digitized; mpsframe/data/cadam_triangular_sill/).
 
-Marked ``validation``: at present the run does not survive 8 s — a particle of the thin
-pool wedge on the sill's downstream slope is ejected out of the domain at t ~ 1.3 s
-(see the closing notes); the arrival at P1 (1.06 s against 1.34 s) is inside the
-tolerance in the part that runs.
+Marked ``validation``: at present it fails — the surge reaches P1 at 0.96 s (measured
+1.34 s) and the run stops at t = 1.13 s when a particle of the thin pool wedge on the
+sill's downstream slope is ejected out of the domain (README, Validation).
 """
 from __future__ import annotations
 

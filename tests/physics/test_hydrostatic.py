@@ -24,7 +24,7 @@ def bottom_layer_pressure(sim) -> float:
 
 
 def test_bottom_pressure_settles_to_rho_g_h():
-    sim = simulation("tank2d.yaml", "numerics.l0=0.05")
+    sim = simulation("tank2d.yaml")  # l0 = 0.025 m: 40 layers
     l0 = sim.ctx.l0
     samples = []
     advance_to(sim, 0.2)

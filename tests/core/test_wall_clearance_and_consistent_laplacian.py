@@ -1,0 +1,81 @@
+"""The wall clearance (core/boundary.py) and the first-order-consistent PPE Laplacian
+(core/ppe.py assemble_ppe_corrected)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mpsframe.core.boundary import enforce_wall_clearance
+from mpsframe.core.lattice import laplacian_lambda, number_density0
+from mpsframe.core.neighbours import build_neighbour_list
+from mpsframe.core.ppe import assemble_ppe_corrected, number_unknowns
+from mpsframe.stages.kernel.singularity_free import singularity_free_weight as W
+
+L0 = 0.1
+
+
+def floor_scene(nx=12, nz=8, layers=4):
+    """Fluid on a floor at z = 0: fluid rows at (k + 1/2) l0, walls below."""
+    xs = (np.arange(nx) + 0.5) * L0
+    fluid = np.array([(x, (k + 0.5) * L0) for x in xs for k in range(nz)])
+    wall = np.array([(x, -(k + 0.5) * L0) for x in xs for k in range(layers)])
+    x = np.vstack([fluid, wall])
+    ptype = np.r_[np.zeros(len(fluid), np.int8), np.ones(len(wall), np.int8)]
+    normal = np.zeros_like(x)
+    normal[ptype == 1, 1] = 1.0
+    depth = np.where(ptype == 1, -x[:, 1], 0.0)
+    return x, ptype, normal, depth
+
+
+def test_clearance_pushes_a_sunk_particle_out_and_stops_it():
+    x, ptype, normal, depth = floor_scene()
+    v = np.zeros_like(x)
+    i = 5 * 8  # a bottom-row fluid particle
+    x[i, 1] = 0.1 * L0  # sunk to 0.1 l0 above the floor
+    v[i] = (0.3, -1.0)
+    start, index = build_neighbour_list(x, 2.5 * L0)
+    enforce_wall_clearance(x, v, ptype, normal, depth, start, index, 0.3 * L0, 2 * L0)
+    assert math.isclose(x[i, 1], 0.3 * L0, rel_tol=1e-12)
+    assert v[i, 1] == 0.0 and v[i, 0] == 0.3  # only the velocity into the wall is removed
+    # a particle at the resting distance is left alone
+    j = 3 * 8
+    assert x[j, 1] == 0.5 * L0
+
+
+def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
+    x, ptype, normal, depth = floor_scene()
+    rng = np.random.default_rng(3)
+    fluid = ptype == 0
+    x[fluid] += rng.uniform(-0.15, 0.15, size=(fluid.sum(), 2)) * L0
+    v = np.zeros_like(x)
+    v[fluid] = (0.0, -9.8)  # V* = g dt of fluid at rest (dt = 1 s below)
+    re, rg = 3.1 * L0, 2.1 * L0
+    n0 = number_density0(2, L0, re, W)
+    lam = laplacian_lambda(2, L0, re, W)
+    c = 4 / (n0 * lam)
+    cg = 2 / number_density0(2, L0, rg, W)
+    surface = np.zeros(len(x), bool)  # no Dirichlet rows: every fluid particle is a row
+    row_of = np.empty(len(x), np.int64)
+    rows, por = number_unknowns(ptype, surface, row_of)
+    start, index = build_neighbour_list(x, re + 1e-9)
+    g = np.array([0.0, -9.8])
+    # at rest the wall model gives P_j - P_i = rho g.r_ij, so the hydrostatic field
+    # P = rho g.x is linear across fluid and walls alike
+    p_lin = x @ (1000.0 * g)
+    source = np.zeros(len(x))
+    indptr, ind, data, rhs = assemble_ppe_corrected(x, v, ptype, normal, row_of, por, start, index, W, re, c, rg, cg,
+                                                    0.0, source, 1000.0, g, 1.0, n0)
+    import scipy.sparse as sp
+
+    A = sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
+    resid = A @ p_lin[por] - rhs
+    scale = np.abs(data).max() * np.abs(p_lin).max()
+    assert np.abs(resid).max() < 1e-10 * scale, np.abs(resid).max() / scale
+    # the plain eq. (6) is not exact on the same jittered lattice (so the check can fail)
+    from mpsframe.core.ppe import assemble_ppe
+
+    indptr, ind, data, rhs = assemble_ppe(x, v, ptype, normal, row_of, por, start, index, W, re, c, 0.0, source,
+                                          1000.0, g, 1.0, n0)
+    A = sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
+    assert np.abs(A @ p_lin[por] - rhs).max() > 1e-4 * scale
