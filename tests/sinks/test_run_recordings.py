@@ -127,6 +127,15 @@ def test_ctrl_c_closes_every_sink(tmp_path):
     assert summary["status"] == "stopped"
     decoded = list(iter_decoded(out / "run.mcap"))
     assert decoded and {m[1].topic for m in decoded} >= {"/mpsframe/gauges", "/clock"}
+    # the last recorded cloud is the solver's final state, value for value
+    from mpsframe.sinks import ros_messages as rm
+
+    clouds = [m for m in decoded if m[1].topic == "/mpsframe/particles"]
+    final = np.load(out / "final_state.npz")
+    last = rm.decode_cloud(clouds[-1][3])
+    assert rm.cloud_time(clouds[-1][3]) == pytest.approx(float(final["t"]))
+    np.testing.assert_array_equal(last["x"], final["x"][:, 0].astype(np.float32))
+    np.testing.assert_array_equal(last["pressure"], final["p"].astype(np.float32))
     assert list(RrdReader(out / "run.rrd").recordings())
     pvd = ET.parse(out / "vtk" / "particles.pvd").getroot()
     assert len(pvd.findall(".//DataSet")) >= 1

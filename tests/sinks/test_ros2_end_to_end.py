@@ -1,0 +1,92 @@
+"""`mpsframe run` publishing on ROS 2, received by a subscriber in another process: the
+decoded cloud and gauges equal the solver's own arrays at the same simulation time (the
+run's npz snapshots and gauge CSV), and /clock advances."""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from mpsframe.sinks.ros2 import ros_unavailable_reason
+
+from _procs import subprocess_env
+
+REASON = ros_unavailable_reason()
+pytestmark = pytest.mark.skipif(REASON is not None, reason=f"ROS 2 unavailable: {REASON}")
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import PointCloud2
+    from std_msgs.msg import Float32MultiArray
+
+    from mpsframe.sinks import ros_messages as rm
+
+    n_frames = 6  # t = 0, 0.01, ..., 0.05
+    lst = listener({
+        "/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, n_frames),
+        "/mpsframe/particles": (rm.POINTCLOUD2, n_frames),
+        "/clock": (rm.CLOCK, n_frames),
+    }, timeout_s=90)
+    cfg = {
+        "scene": {
+            "name": "ros", "dimension": 2,
+            "domain": {"min": [0.0, 0.0], "max": [0.5, 1.0]},
+            "fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.3]}],
+            "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]}],
+            "gauges": [{"name": "mid", "position": [0.25]}, {"name": "left", "position": [0.1]}],
+        },
+        "numerics": {"l0": 0.05, "dt": 0.002},
+        "run": {"end_time": 0.05, "gauge_interval": 0.01, "progress": False},
+        "outputs": [
+            {"type": "ros2", "every_s": 0.01, "wait_for_subscribers_s": 20, "drop_policy": "block"},
+            {"type": "snapshots_npz", "every_s": 0.01},
+        ],
+    }
+    path = tmp_path / "ros.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "mpsframe.cli", "run", str(path), "--out", str(out), "--no-progress"],
+                          cwd=REPO, env=subprocess_env(ros_env), capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    res = lst.result(timeout_s=120)
+    assert not res["timed_out"], "the subscriber did not receive every message"
+    by_topic: dict[str, list] = {}
+    for topic, _, data in res["messages"]:
+        by_topic.setdefault(topic, []).append(data)
+
+    clock = [deserialize_message(b, Clock).clock for b in by_topic["/clock"]]
+    clock_t = np.array([c.sec + c.nanosec * 1e-9 for c in clock])
+    assert np.all(np.diff(clock_t) > 0) and clock_t[-1] == pytest.approx(0.05)
+
+    snapshots = {}
+    with open(out / "snapshots" / "index.csv") as fh:
+        for row in csv.DictReader(fh):
+            snapshots[round(float(row["t_s"]), 6)] = np.load(out / "snapshots" / row["file"])
+    clouds = [deserialize_message(b, PointCloud2) for b in by_topic["/mpsframe/particles"]]
+    assert len(clouds) == n_frames
+    for c in clouds:
+        snap = snapshots[round(rm.cloud_time(c), 6)]
+        got = rm.decode_cloud(c)
+        np.testing.assert_array_equal(got["x"], snap["x"][:, 0].astype(np.float32))
+        np.testing.assert_array_equal(got["y"], snap["x"][:, 1].astype(np.float32))  # 2D: (x, vertical, 0)
+        np.testing.assert_array_equal(got["z"], np.zeros(len(snap["x"]), np.float32))
+        np.testing.assert_array_equal(got["vy"], snap["v"][:, 1].astype(np.float32))
+        np.testing.assert_array_equal(got["pressure"], snap["p"].astype(np.float32))
+        np.testing.assert_array_equal(got["type"], snap["type"].astype(got["type"].dtype))
+    assert any(np.abs(rm.decode_cloud(c)["pressure"]).max() > 0 for c in clouds)  # a real pressure field
+
+    with open(out / "gauges.csv") as fh:
+        rows = {round(float(r["t_s"]), 6): r for r in csv.DictReader(fh)}
+    gauges = [deserialize_message(b, Float32MultiArray) for b in by_topic["/mpsframe/gauges"]]
+    for g, t in zip(gauges, clock_t):
+        row = rows[round(float(t), 6)]
+        assert g.layout.dim[0].label == "mid,left"
+        np.testing.assert_allclose(g.data, [float(row["mid"]), float(row["left"])], rtol=1e-6)
