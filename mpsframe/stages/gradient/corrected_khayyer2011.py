@@ -11,7 +11,15 @@ the free surface and next to walls — where the uncorrected forms give surface
 particles only about half of the support they need against gravity.  With ``min`` the
 extra term (P_i - Pmin_i) C_i sum r_ij/r^2 W adds a repulsion where the neighbourhood is
 one-sided; it vanishes in the interior and where P_i is the minimum (a surface
-particle).  Where det(C_i^-1) < ``min_determinant``^(D/2) (a nearly isolated particle)
+particle).  ``min_dynamic`` (mpsframe's variant) takes the exact ``self`` gradient and
+adds Koshizuka's repulsion driven by the *dynamic* pressure Pd = P - rho g.r only,
+
+    + D/n0 (Pd_i - min_j Pd_j) sum_j (r_j - r_i)/|r_ij|^2 W(r_ij),
+
+which still separates particles that cluster, while a fluid at rest (Pd uniform) feels
+none of it: with ``min`` the hydrostatic pressure difference across the stencil turns any
+shear of the particle lattice into a growing shear force.  Where det(C_i^-1) <
+``min_determinant``^(D/2) (a nearly isolated particle)
 the correction falls back to the identity.  Walls enter with the wall model's pressure;
 walls whose extrapolated pressure is not positive (above the free surface) are left out.
 Usage: ``gradient: {type: corrected, reference: min}``.
@@ -23,7 +31,7 @@ from typing import Literal
 
 import numpy as np
 from numba import njit, prange
-from numba.types import boolean, void
+from numba.types import int64, void
 from pydantic import Field
 
 from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
@@ -35,12 +43,14 @@ from mpsframe.stages.registry import register
 
 
 class CorrectedParams(StageParams):
-    reference: Literal["min", "self"] = Field("min", description="pressure subtracted from P_j: neighbourhood minimum or P_i")
+    reference: Literal["min", "self", "min_dynamic"] = Field(
+        "min", description="pressure subtracted from P_j: neighbourhood minimum, P_i, or P_i plus a repulsion by the dynamic pressure"
+    )
     min_determinant: float = Field(0.05, ge=0, description="use no correction where det of the normalised moment matrix is below this^(D/2) (1)")
 
 
-@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, boolean, F8, F2), cache=True, parallel=True)
-def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, use_min, min_det, out):
+@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
+def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, mode, min_det, out):
     re2 = re * re
     dim = x.shape[1]
     for i in prange(x.shape[0]):
@@ -48,7 +58,13 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
             out[i, d] = 0.0
         if ptype[i] != FLUID:
             continue
-        pref = lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt) if use_min else p[i]
+        pref = lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt) if mode == 1 else p[i]
+        # mode 2: dynamic pressure Pd = P - rho g.r (constant in a fluid at rest)
+        pd_i = p[i]
+        for a in range(dim):
+            pd_i -= rho * g[a] * x[i, a]
+        pd_min = pd_i
+        asym = np.zeros(3)
         m = np.zeros((3, 3))
         gsum = np.zeros(3)
         for k in range(nbr_start[i], nbr_start[i + 1]):
@@ -60,6 +76,13 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
                     continue  # a wall facing air above the free surface
                 w = weight(math.sqrt(r2), re) / r2
                 c = (pj - pref) * w
+                if mode == 2:
+                    pd_j = pj
+                    for a in range(dim):
+                        pd_j -= rho * g[a] * x[j, a]
+                        asym[a] += (x[j, a] - x[i, a]) * w
+                    if pd_j < pd_min:
+                        pd_min = pd_j
                 for a in range(dim):
                     da = x[j, a] - x[i, a]
                     gsum[a] += c * da
@@ -91,6 +114,11 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
             else:
                 for a in range(3):
                     out[i, a] = gsum[a]
+        if mode == 2:
+            # Koshizuka's repulsion, driven by the dynamic pressure only: it still
+            # separates clustering particles but a fluid at rest feels none of it
+            for a in range(dim):
+                out[i, a] += coef * (pd_i - pd_min) * asym[a]
 
 
 @register
@@ -104,10 +132,10 @@ class Corrected(Stage):
     def build(self, ctx: BuildContext):
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
         rho, g = ctx.rho, ctx.gravity
-        use_min = self.params.reference == "min"
+        mode = {"self": 0, "min": 1, "min_dynamic": 2}[self.params.reference]
         min_det = self.params.min_determinant ** (ctx.dim / 2)
 
         def gradient(state, nbrs, dt):
-            corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, use_min, min_det, state["grad_p"])
+            corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, mode, min_det, state["grad_p"])
 
         return gradient
