@@ -44,6 +44,10 @@ numerics:
   l0: 0.02
   dt: 0.002
   courant: 0.3
+  # the gradient of mpsframe's stable set (README "Validation"); its consistent
+  # Laplacian is 2D-only for now (in 3D BiCGSTAB did not converge on it)
+  stages:
+    gradient: {type: corrected, reference: min_dynamic}
 run:
   end_time: 10.0
   gauge_interval: 0.02

@@ -32,6 +32,13 @@ numerics:
   l0: 0.02
   dt: 0.002
   courant: 0.3        # dt is cut below 0.002 s only when max|v| dt / l0 would exceed 0.3
+  # mpsframe's stable set (README "Validation"): the paper's stages (eq. 4 gradient, plain
+  # eq. 6 Laplacian at 4 l0) let particle noise grow in water at rest
+  re_laplacian: 2.1
+  laplacian: corrected
+  stages:
+    gradient: {type: corrected, reference: min_dynamic}
+    solver: {type: bicgstab}
 run:
   end_time: 40.0
   gauge_interval: 0.02

@@ -20,6 +20,13 @@ numerics:
   l0: 0.005
   dt: 0.001
   courant: 0.2
+  # mpsframe's stable set (README "Validation"): the paper's stages (eq. 4 gradient, plain
+  # eq. 6 Laplacian at 4 l0) let particle noise grow in water at rest
+  re_laplacian: 2.1
+  laplacian: corrected
+  stages:
+    gradient: {type: corrected, reference: min_dynamic}
+    solver: {type: bicgstab}
 run:
   end_time: 0.25
   gauge_interval: 0.005

@@ -13,6 +13,13 @@ scene:
 numerics:
   l0: 0.025
   dt: 0.002
+  # mpsframe's stable set (README "Validation"): the paper's stages (eq. 4 gradient, plain
+  # eq. 6 Laplacian at 4 l0) let particle noise grow in water at rest
+  re_laplacian: 2.1
+  laplacian: corrected
+  stages:
+    gradient: {type: corrected, reference: min_dynamic}
+    solver: {type: bicgstab}
 run:
   end_time: 5.0
   gauge_interval: 0.05

@@ -1,9 +1,9 @@
 """Case A at l0 = 0.05 m for 8 s: the surge reaches P1 within 0.3 s of the measured
 arrival (CADAM, digitized; mpsframe/data/cadam_triangular_sill/).
 
-Marked ``validation``: at present it fails — the surge reaches P1 at 0.96 s (measured
-1.34 s) and the run stops at t = 1.13 s when a particle of the thin pool wedge on the
-sill's downstream slope is ejected out of the domain (README, Validation).
+Marked ``validation`` (4 minutes).  With the config's stable set the run completes and
+the surge reaches P1 at 1.04 s against 1.34 s measured: 0.30 s early, on the edge of
+the tolerance (README, Validation).
 """
 from __future__ import annotations
 
