@@ -47,26 +47,32 @@ def number_unknowns(ptype, surface, row_of):
     return rows, particle_of_row
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
-def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt, n0):
-    """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
+@njit(cache=True, parallel=True)
+def allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, r2max):
+    """CSR row pointers for one diagonal plus every unknown neighbour within sqrt(r2max),
+    and the empty (indices, data, rhs) arrays to fill."""
     rows = particle_of_row.shape[0]
-    re2 = re * re
     counts = np.zeros(rows + 1, dtype=np.int64)
     for r in prange(rows):
         i = particle_of_row[r]
         c = 1
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            if row_of[j] >= 0 and distance2(x, i, j) < re2:
+            if row_of[j] >= 0 and distance2(x, i, j) < r2max:
                 c += 1
         counts[r + 1] = c
     for r in range(rows):
         counts[r + 1] += counts[r]
     nnz = counts[rows]
-    indices = np.empty(nnz, dtype=np.int32)
-    data = np.empty(nnz, dtype=np.float64)
-    rhs = np.empty(rows, dtype=np.float64)
+    return counts, np.empty(nnz, dtype=np.int32), np.empty(nnz, dtype=np.float64), np.empty(rows, dtype=np.float64)
+
+
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt, n0):
+    """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
+    rows = particle_of_row.shape[0]
+    re2 = re * re
+    counts, indices, data, rhs = allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, re2)
     for r in prange(rows):
         i = particle_of_row[r]
         pos = counts[r] + 1
@@ -143,21 +149,7 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
     rm2 = r_max * r_max
     re2 = re * re
     rg2 = re_grad * re_grad
-    counts = np.zeros(rows + 1, dtype=np.int64)
-    for r in prange(rows):
-        i = particle_of_row[r]
-        c = 1
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_index[k]
-            if row_of[j] >= 0 and distance2(x, i, j) < rm2:
-                c += 1
-        counts[r + 1] = c
-    for r in range(rows):
-        counts[r + 1] += counts[r]
-    nnz = counts[rows]
-    indices = np.empty(nnz, dtype=np.int32)
-    data = np.empty(nnz, dtype=np.float64)
-    rhs = np.empty(rows, dtype=np.float64)
+    counts, indices, data, rhs = allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, rm2)
     for r in prange(rows):
         i = particle_of_row[r]
         m = np.zeros(3)
@@ -203,12 +195,12 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
             r2 = distance2(x, i, j)
-            if r2 >= rm2 or r2 <= 0.0:
+            if r2 >= rm2:
                 continue
             aij = 0.0
             if r2 < re2:
                 aij += coef * weight(math.sqrt(r2), re)
-            if r2 < rg2:
+            if 0.0 < r2 < rg2:  # (a coincident pair keeps its row entry, without correction)
                 qr = 0.0
                 for a in range(dim):
                     qr += q[a] * (x[j, a] - x[i, a])
