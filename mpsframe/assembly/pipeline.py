@@ -285,7 +285,6 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
 
-
     if shift is not None:
         phases.append(Phase("shifting", lambda dt: shift(st, sim.nbrs, dt), stages["shifting"].fields_read(), stages["shifting"].writes))
 

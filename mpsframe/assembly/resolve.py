@@ -77,6 +77,12 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
         for kind in STAGE_KINDS
     }
     sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source) for k, out in enumerate(cfg.outputs)]
+    if cfg.numerics.laplacian == "corrected" and stages["solver"].requires_symmetric:
+        raise ConfigError(
+            f"invalid config: {format_location(('numerics', 'laplacian'), lines, source)}: the corrected Laplacian "
+            f"gives a non-symmetric PPE matrix, which the solver '{stages['solver'].name}' cannot solve; "
+            "choose numerics.stages.solver.type: bicgstab."
+        )
     return Resolved(cfg, stages, sinks)
 
 

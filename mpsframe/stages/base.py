@@ -54,6 +54,8 @@ class Stage:
     Params: ClassVar[type[StageParams]] = StageParams
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
+    #: solvers only: True when the method needs a symmetric matrix (CG and its kin)
+    requires_symmetric: ClassVar[bool] = False
 
     def __init__(self, params: StageParams | None = None):
         self.params = params if params is not None else self.Params()

@@ -121,3 +121,13 @@ def test_subprocess_unknown_stage(tmp_path, mps):
     assert "numerics.stages.gradient.type (bad.yaml, line" in msg and "conservative" in msg
     assert r.stdout == ""
     assert not (tmp_path / "runs").exists()
+
+
+def test_corrected_laplacian_with_a_symmetric_solver_is_refused(tmp_path, mps):
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.config import ConfigError
+
+    path = mps.write_scene(tmp_path / "s.yaml", mps.tiny_scene_dict(numerics={"l0": 0.05, "dt": 0.002, "laplacian": "corrected"}))
+    with pytest.raises(ConfigError, match="numerics.laplacian .*bicgstab"):
+        resolve_file(path)
+    resolve_file(path, ["numerics.stages.solver.type=bicgstab"])  # accepted

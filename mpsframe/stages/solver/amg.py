@@ -26,6 +26,7 @@ class AMG(Stage):
     kind = "solver"
     name = "amg"
     Params = AMGParams
+    requires_symmetric = True
 
     def build(self, ctx: BuildContext):
         p = self.params

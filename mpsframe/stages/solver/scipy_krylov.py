@@ -52,6 +52,7 @@ class ConjugateGradient(Stage):
     kind = "solver"
     name = "cg"
     Params = KrylovParams
+    requires_symmetric = True
 
     def build(self, ctx: BuildContext):
         return lambda A, b, x0: _krylov_solve(spla.cg, self.params, A, b, x0)
