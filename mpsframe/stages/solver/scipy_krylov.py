@@ -1,7 +1,9 @@
-"""Krylov solvers of scipy for the PPE: conjugate gradients and BiCGSTAB.
+"""Krylov solvers of scipy for the PPE: conjugate gradients, BiCGSTAB and GMRES.
 
-CG suits the symmetric positive definite PPE matrix; BiCGSTAB also handles the
-non-symmetric matrices some plugins produce.  The optional Jacobi preconditioner
+CG suits the symmetric positive definite PPE matrix; BiCGSTAB and restarted GMRES
+also handle non-symmetric ones (``numerics.laplacian: corrected``; where its
+correction makes some diagonal entries negative, in 3D, GMRES converged where BiCGSTAB
+stalled).  The optional Jacobi preconditioner
 divides by the diagonal.  A solve that does not reach ``rtol`` within ``maxiter`` is
 reported as not converged (the run then stops), never silently accepted.
 Usage: ``solver: {type: cg, rtol: 1.0e-8, maxiter: 2000, preconditioner: jacobi}``.
@@ -31,7 +33,11 @@ def relative_residual(A, x, b) -> float:
     return r / nb if nb > 0 else r
 
 
-def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray) -> SolveResult:
+class GMRESParams(KrylovParams):
+    restart: int = Field(100, gt=1, description="Krylov subspace size before a restart")
+
+
+def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, **extra) -> SolveResult:
     if b.size == 0:
         return SolveResult(b.copy(), 0, 0.0, True)
     M = None
@@ -43,7 +49,7 @@ def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray,
     def tick(_):
         count[0] += 1
 
-    x, info = method(A, b, x0=x0, rtol=params.rtol, atol=0.0, maxiter=params.maxiter, M=M, callback=tick)
+    x, info = method(A, b, x0=x0, rtol=params.rtol, atol=0.0, maxiter=params.maxiter, M=M, callback=tick, **extra)
     return SolveResult(x, count[0], relative_residual(A, x, b), info == 0)
 
 
@@ -66,3 +72,14 @@ class BiCGSTAB(Stage):
 
     def build(self, ctx: BuildContext):
         return lambda A, b, x0: _krylov_solve(spla.bicgstab, self.params, A, b, x0)
+
+
+@register
+class GMRES(Stage):
+    kind = "solver"
+    name = "gmres"
+    Params = GMRESParams
+
+    def build(self, ctx: BuildContext):
+        p = self.params
+        return lambda A, b, x0: _krylov_solve(spla.gmres, p, A, b, x0, restart=p.restart, callback_type="pr_norm")
