@@ -37,7 +37,8 @@ class GMRESParams(KrylovParams):
     restart: int = Field(100, gt=1, description="Krylov subspace size before a restart")
 
 
-def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, **extra) -> SolveResult:
+def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray,
+                  maxiter: int | None = None, **extra) -> SolveResult:
     if b.size == 0:
         return SolveResult(b.copy(), 0, 0.0, True)
     M = None
@@ -49,7 +50,8 @@ def _krylov_solve(method, params: KrylovParams, A: sp.csr_matrix, b: np.ndarray,
     def tick(_):
         count[0] += 1
 
-    x, info = method(A, b, x0=x0, rtol=params.rtol, atol=0.0, maxiter=params.maxiter, M=M, callback=tick, **extra)
+    maxiter = params.maxiter if maxiter is None else maxiter
+    x, info = method(A, b, x0=x0, rtol=params.rtol, atol=0.0, maxiter=maxiter, M=M, callback=tick, **extra)
     return SolveResult(x, count[0], relative_residual(A, x, b), info == 0)
 
 
@@ -82,4 +84,7 @@ class GMRES(Stage):
 
     def build(self, ctx: BuildContext):
         p = self.params
-        return lambda A, b, x0: _krylov_solve(spla.gmres, p, A, b, x0, restart=p.restart, callback_type="pr_norm")
+        # maxiter caps the inner iterations, as for the other solvers (scipy's counts restarts)
+        restart = min(p.restart, p.maxiter)
+        outer = -(-p.maxiter // restart)
+        return lambda A, b, x0: _krylov_solve(spla.gmres, p, A, b, x0, maxiter=outer, restart=restart, callback_type="pr_norm")
