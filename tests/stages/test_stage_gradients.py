@@ -76,8 +76,7 @@ def _normalised_moment_det(ctx, x):
 
 @pytest.mark.parametrize("dim", DIMS)
 def test_corrected_self_exact_on_one_sided_stencils(dim):
-    if "corrected" not in GRADIENTS:
-        pytest.skip("no 'corrected' gradient registered")
+    assert "corrected" in GRADIENTS, "the built-in gradient 'corrected' is not registered"
     a = _slope(dim)
     shape = (10, 8) if dim == 2 else (7, 7, 6)
     ctx, shape, x, idx, grad = _run("corrected", dim, lambda x: 2e4 + x @ a, params={"reference": "self"}, shape=shape)
@@ -97,8 +96,7 @@ def test_corrected_self_exact_on_one_sided_stencils(dim):
 
 @pytest.mark.parametrize("dim", DIMS)
 def test_corrected_min_exact_on_top_layer_for_hydrostatic_pressure(dim):
-    if "corrected" not in GRADIENTS:
-        pytest.skip("no 'corrected' gradient registered")
+    assert "corrected" in GRADIENTS, "the built-in gradient 'corrected' is not registered"
     rho_g = H.RHO * 9.8
     shape = (10, 8) if dim == 2 else (7, 7, 6)
     height = shape[-1] * H.L0
@@ -115,8 +113,7 @@ def test_corrected_min_exact_on_top_layer_for_hydrostatic_pressure(dim):
 
 @pytest.mark.parametrize("dim", DIMS)
 def test_conservative_gradient_conserves_momentum(dim):
-    if "conservative" not in GRADIENTS:
-        pytest.skip("no 'conservative' gradient registered")
+    assert "conservative" in GRADIENTS, "the built-in gradient 'conservative' is not registered"
     rng = np.random.default_rng(3)
     shape = (10, 9) if dim == 2 else (6, 6, 6)
     ctx, shape, x, idx, grad = _run("conservative", dim, lambda x: 1e3 + rng.uniform(0, 1e4, x.shape[0]), shape=shape)

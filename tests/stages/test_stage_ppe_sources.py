@@ -75,8 +75,7 @@ def test_compressed_lattice_gives_negative_source(name, dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_mixed_source_of_linear_velocity(dim):
-    if "mixed" not in SOURCES:
-        pytest.skip("no 'mixed' source registered")
+    assert "mixed" in SOURCES, "the built-in source 'mixed' is not registered"
     shape = H.SHAPE[dim]
     x, idx = H.block(shape)
     A = np.diag(np.linspace(0.5, -2.0, dim)) + 0.3 * np.eye(dim, k=1)

@@ -47,8 +47,7 @@ def test_shifting_leaves_resting_lattice(name, dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_fickian_moves_a_displaced_particle_back(dim):
-    if "fickian" not in SHIFTING:
-        pytest.skip("no 'fickian' shifting registered")
+    assert "fickian" in SHIFTING, "the built-in shifting 'fickian' is not registered"
     ctx = H.make_context(dim)
     shape = (11, 11) if dim == 2 else (7, 7, 7)
     x, idx = H.block(shape)
@@ -83,8 +82,7 @@ def test_collision_leaves_resting_lattice(name):
 
 
 def test_pairwise_collision_of_two_particles_and_a_wall():
-    if "pairwise" not in COLLISION:
-        pytest.skip("no 'pairwise' collision registered")
+    assert "pairwise" in COLLISION, "the built-in collision 'pairwise' is not registered"
     ctx = H.make_context(2)
     stage, run = _build("collision", "pairwise", ctx)
     e = stage.params.restitution
@@ -114,8 +112,7 @@ def test_pairwise_collision_of_two_particles_and_a_wall():
 def test_fickian_shift_points_from_crowded_to_sparse():
     """F_i (eq. 15) points away from the neighbours: a particle with a gap on its right
     (the column to its right removed) is shifted to the right."""
-    if "fickian" not in SHIFTING:
-        pytest.skip("no 'fickian' shifting registered")
+    assert "fickian" in SHIFTING, "the built-in shifting 'fickian' is not registered"
     ctx = H.make_context(2)
     x, idx = H.block((11, 11))
     keep = ~((idx[:, 0] == 6) & (np.abs(idx[:, 1] - 5) <= 1))  # a small hole right of the centre
