@@ -67,6 +67,23 @@ def allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, r2max):
     return counts, np.empty(nnz, dtype=np.int32), np.empty(nnz, dtype=np.float64), np.empty(rows, dtype=np.float64)
 
 
+@njit(cache=True, inline="always")
+def add_coupling(x, v, ptype, normal, row_of, i, j, w, diag, b, pos, indices, data, rho, g, dt):
+    """Add the coupling w (= c W_ij) of row i to neighbour j: a fluid neighbour adds w to
+    the diagonal and, when it is an unknown, -w off the diagonal (a surface neighbour has
+    P = 0); a wall neighbour adds w b_ij to the right-hand side.  Returns the updated
+    (diag, rhs, next free position of the row)."""
+    if ptype[j] == FLUID:
+        diag += w
+        if row_of[j] >= 0:
+            indices[pos] = row_of[j]
+            data[pos] = -w
+            pos += 1
+    else:
+        b += w * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
+    return diag, b, pos
+
+
 @njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
 def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt, n0):
     """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
@@ -84,14 +101,7 @@ def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_in
             if r2 >= re2:
                 continue
             w = coef * weight(math.sqrt(r2), re)
-            if ptype[j] == FLUID:
-                diag += w
-                if row_of[j] >= 0:
-                    indices[pos] = row_of[j]
-                    data[pos] = -w
-                    pos += 1
-            else:
-                b += w * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
+            diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, w, diag, b, pos, indices, data, rho, g, dt)
         floor = 0.25 * coef * n0
         if diag < floor:
             diag = floor
@@ -205,14 +215,7 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
                 for a in range(dim):
                     qr += q[a] * (x[j, a] - x[i, a])
                 aij -= coef * coef_grad * qr * weight(math.sqrt(r2), re_grad) / r2
-            if ptype[j] == FLUID:
-                diag += aij
-                if row_of[j] >= 0:
-                    indices[pos] = row_of[j]
-                    data[pos] = -aij
-                    pos += 1
-            else:
-                b += aij * wall_pressure_offset(x, v, normal, i, j, rho, g, dt)
+            diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, aij, diag, b, pos, indices, data, rho, g, dt)
         floor = 0.25 * n0 - w_fluid
         if floor > 0.0:
             diag += coef * floor
