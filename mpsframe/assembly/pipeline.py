@@ -21,7 +21,7 @@ from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
-from mpsframe.core.neighbours import build_neighbour_list
+from mpsframe.core.neighbours import build_neighbour_rows
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
@@ -181,6 +181,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     solve = stages["solver"].build(ctx)
     collide = stages["collision"].build(ctx)
     shift = stages["shifting"].build(ctx)
+    rub = stages["friction"].build(ctx)
     reads_all = set()
     for kind in ("free_surface", "ppe_source", "gradient", "collision", "shifting"):
         reads_all |= set(stages[kind].fields_read())
@@ -192,7 +193,9 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         if not math.isfinite(vmax):
             raise StepFailure("neighbours", "a fluid velocity is NaN or infinite")
         skin = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0
-        start, index = build_neighbour_list(st["x"], r_max + skin)
+        # rows for fluid particles only: no stage reads a wall particle's neighbours
+        # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
+        start, index = build_neighbour_rows(st["x"], r_max + skin, st["type"] == 0)
         sim.nbrs = NeighbourList(start, index, r_max + skin)
 
     phases.append(Phase("neighbours", neighbours, ("x",)))
@@ -217,6 +220,9 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         add_gravity(st["accel"], st["type"], ctx.nu, gravity)  # eq. (8)
         predict(st["x"], st["v"], st["type"], st["accel"], dt)  # eqs. (8)-(9)
 
+    if rub is not None:
+        # wall shear stress on the first fluid layer, split off before the explicit forces (eq. 8)
+        phases.append(Phase("wall_friction", lambda dt: rub(st, sim.nbrs, dt), stages["friction"].fields_read(), stages["friction"].writes))
     phases.append(Phase("predict", explicit_predict, ("accel",), ("x", "v", "accel")))
 
     has_walls = bool((st["type"] != 0).any())

@@ -215,6 +215,7 @@ STAGE_DEFAULTS = {
     "solver": "cg",
     "collision": "pairwise",
     "shifting": "none",
+    "friction": "none",
 }
 
 
@@ -239,6 +240,7 @@ class Stages(Strict):
     solver: StageChoice = _choice("cg")
     collision: StageChoice = _choice("pairwise")
     shifting: StageChoice = _choice("none")
+    friction: StageChoice = _choice("none")
 
 
 class Numerics(Strict):

@@ -5,16 +5,17 @@ from __future__ import annotations
 from mpsframe.registry import Registry
 from mpsframe.stages.base import Stage, StageParams
 
-STAGE_KINDS = ("kernel", "free_surface", "ppe_source", "gradient", "solver", "collision", "shifting")
+STAGE_KINDS = ("kernel", "free_surface", "ppe_source", "gradient", "solver", "collision", "shifting", "friction")
 
 _BUILTINS = {
     "kernel": ("mpsframe.stages.kernel.singularity_free", "mpsframe.stages.kernel.koshizuka", "mpsframe.stages.kernel.quadratic"),
     "free_surface": ("mpsframe.stages.free_surface.asymmetry", "mpsframe.stages.free_surface.number_density"),
     "ppe_source": ("mpsframe.stages.ppe_source.mixed", "mpsframe.stages.ppe_source.density"),
     "gradient": ("mpsframe.stages.gradient.conservative", "mpsframe.stages.gradient.koshizuka", "mpsframe.stages.gradient.corrected_khayyer2011"),
-    "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg"),
+    "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg", "mpsframe.stages.solver.numba_cg"),
     "collision": ("mpsframe.stages.collision.none", "mpsframe.stages.collision.pairwise"),
     "shifting": ("mpsframe.stages.shifting.none", "mpsframe.stages.shifting.fickian"),
+    "friction": ("mpsframe.stages.friction.none", "mpsframe.stages.friction.log_law"),
 }
 
 

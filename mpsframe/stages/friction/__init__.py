@@ -1,0 +1,1 @@
+"""Built-in wall-friction stages."""
