@@ -62,6 +62,7 @@ numerics:
   # Laplacian is 2D-only for now (in 3D BiCGSTAB did not converge on it)
   stages:
     gradient: {type: corrected, reference: min_dynamic}
+    solver: {type: pcg}  # CG with Jacobi compiled by numba, on every core
 run:
   end_time: 30.0
   gauge_interval: 0.05

@@ -21,7 +21,7 @@ from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
-from mpsframe.core.neighbours import build_neighbour_rows
+from mpsframe.core.neighbours import build_neighbour_rows, restrict_neighbour_list
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
@@ -113,6 +113,7 @@ class Simulation:
     timers: dict[str, float] = field(default_factory=dict)
     solver_stats: SolverStats = field(default_factory=SolverStats)
     nbrs: NeighbourList | None = None
+    near: NeighbourList | None = None  # the pairs within the stages' radii (see _assemble_phases)
     compile_time_s: float = 0.0
     removed: int = 0  # fluid particles removed through an open domain boundary
 
@@ -170,6 +171,9 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     weight = ctx.kernel
     dim = ctx.dim
     r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
+    # the stages' list: number density, free surface, source, gradient, collision,
+    # shifting, friction and wall clearance reach no farther than this (m)
+    r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)
     lo = np.asarray(cfg.scene.domain.min, float)
     hi = np.asarray(cfg.scene.domain.max, float)
     gravity = ctx.gravity
@@ -197,13 +201,18 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
         start, index = build_neighbour_rows(st["x"], r_max + skin, st["type"] == 0)
         sim.nbrs = NeighbourList(start, index, r_max + skin)
+        if r_near < 0.9 * r_max:  # in 3D the Laplacian's radius holds 3x the pairs
+            start, index = restrict_neighbour_list(st["x"], start, index, r_near + skin)
+            sim.near = NeighbourList(start, index, r_near + skin)
+        else:
+            sim.near = sim.nbrs
 
     phases.append(Phase("neighbours", neighbours, ("x",)))
 
     if "n_k" in reads_all:
         phases.append(Phase(
             "number_density_k",
-            lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n_k"]),
+            lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, weight, ctx.re_n, st["n_k"]),
             ("x",), ("n_k",),
         ))
 
@@ -222,7 +231,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     if rub is not None:
         # wall shear stress on the first fluid layer, split off before the explicit forces (eq. 8)
-        phases.append(Phase("wall_friction", lambda dt: rub(st, sim.nbrs, dt), stages["friction"].fields_read(), stages["friction"].writes))
+        phases.append(Phase("wall_friction", lambda dt: rub(st, sim.near, dt), stages["friction"].fields_read(), stages["friction"].writes))
     phases.append(Phase("predict", explicit_predict, ("accel",), ("x", "v", "accel")))
 
     has_walls = bool((st["type"] != 0).any())
@@ -230,19 +239,19 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     def wall_clearance(dt):
         # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
-        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.nbrs.start, sim.nbrs.index, clearance, 2.0 * num.l0)
+        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.near.start, sim.near.index, clearance, 2.0 * num.l0)
 
     if collide is not None:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
         # before their 1/r^2 terms reach the source and the gradient
-        phases.append(Phase("collision", lambda dt: collide(st, sim.nbrs, dt), stages["collision"].fields_read(), stages["collision"].writes))
+        phases.append(Phase("collision", lambda dt: collide(st, sim.near, dt), stages["collision"].fields_read(), stages["collision"].writes))
     phases.append(Phase(
         "number_density",  # n* at r*, eq. (5)
-        lambda dt: compute_number_density(st["x"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_n, st["n"]),
+        lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, weight, ctx.re_n, st["n"]),
         ("x",), ("n",),
     ))
-    phases.append(Phase("free_surface", lambda dt: detect(st, sim.nbrs), stages["free_surface"].fields_read(), stages["free_surface"].writes))
-    phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.nbrs, dt), stages["ppe_source"].fields_read(), stages["ppe_source"].writes))
+    phases.append(Phase("free_surface", lambda dt: detect(st, sim.near), stages["free_surface"].fields_read(), stages["free_surface"].writes))
+    phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.near, dt), stages["ppe_source"].fields_read(), stages["ppe_source"].writes))
 
     system = {}
 
@@ -283,7 +292,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         scatter_pressure(result.x, system["row_of"], num.clamp_negative_pressure, st["p"])
 
     phases.append(Phase("ppe_solve", ppe_solve, (), ("p",)))
-    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.nbrs, dt), stages["gradient"].fields_read(), stages["gradient"].writes))
+    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.near, dt), stages["gradient"].fields_read(), stages["gradient"].writes))
 
     def pressure_correct(dt):
         pressure_velocity_change(st["grad_p"], st["type"], ctx.rho, dt, st["dv"])  # eq. (11)
@@ -292,7 +301,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
 
     if shift is not None:
-        phases.append(Phase("shifting", lambda dt: shift(st, sim.nbrs, dt), stages["shifting"].fields_read(), stages["shifting"].writes))
+        phases.append(Phase("shifting", lambda dt: shift(st, sim.near, dt), stages["shifting"].fields_read(), stages["shifting"].writes))
 
     if has_walls:
         phases.append(Phase("wall_clearance", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))

@@ -153,3 +153,42 @@ def build_neighbour_rows(x, radius, wanted):
             continue
         _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, index, counts[order[p]])
     return counts, index
+
+
+@njit(cache=True, parallel=True)
+def restrict_neighbour_list(x, start, index, radius):
+    """The pairs of a CSR list closer than ``radius`` (m), in the same order.
+
+    Filtering the list of the largest radius is much cheaper than a second search, and
+    in 3D a list at 2.1 l0 holds a third of the pairs of one at 3.1 l0.
+    """
+    n = start.shape[0] - 1
+    dim = x.shape[1]
+    radius2 = radius * radius
+    counts = np.zeros(n + 1, dtype=np.int64)
+    for i in prange(n):
+        c = 0
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            r2 = 0.0
+            for d in range(dim):
+                dx = x[j, d] - x[i, d]
+                r2 += dx * dx
+            if r2 < radius2:
+                c += 1
+        counts[i + 1] = c
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    out = np.empty(counts[n], dtype=np.int32)
+    for i in prange(n):
+        c = counts[i]
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            r2 = 0.0
+            for d in range(dim):
+                dx = x[j, d] - x[i, d]
+                r2 += dx * dx
+            if r2 < radius2:
+                out[c] = j
+                c += 1
+    return counts, out

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from mpsframe.core.neighbours import build_neighbour_list
+from mpsframe.core.neighbours import build_neighbour_list, build_neighbour_rows, restrict_neighbour_list
 
 
 def _pairs_from_csr(start, index):
@@ -95,3 +95,34 @@ def test_lattice_counts_exact():
         interior = (np.minimum(idx, k - 1 - idx) >= 2).all(axis=1)
         assert np.all(np.diff(start)[interior] == count)
         _check(x, 2.1 * l0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_wanted_rows_only(dim):
+    """build_neighbour_rows: the wanted rows equal the full list's rows (as sets, j over
+    every particle), the others are empty."""
+    rng = np.random.default_rng(11)
+    x = rng.uniform(0, 1, (700, dim))
+    wanted = rng.uniform(size=700) < 0.3
+    full_start, full_index = build_neighbour_list(x, 0.09)
+    start, index = build_neighbour_rows(x, 0.09, wanted)
+    assert start[-1] == index.shape[0]
+    for i in range(700):
+        row = set(index[start[i]:start[i + 1]].tolist())
+        if wanted[i]:
+            assert row == set(full_index[full_start[i]:full_start[i + 1]].tolist())
+        else:
+            assert not row
+    assert np.any(~wanted & (np.diff(full_start) > 0))  # some unwanted row would have had pairs
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_restricted_list_is_the_search_at_the_smaller_radius(dim):
+    rng = np.random.default_rng(12)
+    x = rng.uniform(0, 1, (900, dim))
+    wanted = rng.uniform(size=900) < 0.5
+    start, index = build_neighbour_rows(x, 0.12, wanted)
+    s2, i2 = restrict_neighbour_list(x, start, index, 0.07)
+    ref_s, ref_i = build_neighbour_rows(x, 0.07, wanted)
+    assert _pairs_from_csr(s2, i2) == _pairs_from_csr(ref_s, ref_i)
+    assert i2.shape[0] < index.shape[0]
