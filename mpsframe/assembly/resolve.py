@@ -77,6 +77,13 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
         for kind in STAGE_KINDS
     }
     sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source) for k, out in enumerate(cfg.outputs)]
+    for kind, stage in stages.items():
+        problem = stage.scene_problem(cfg)
+        if problem:
+            raise ConfigError(
+                f"invalid config: {format_location(('numerics', 'stages', kind), lines, source)}: "
+                f"the {kind} stage '{stage.name}' {problem}."
+            )
     if cfg.numerics.laplacian == "corrected" and stages["solver"].requires_symmetric:
         raise ConfigError(
             f"invalid config: {format_location(('numerics', 'laplacian'), lines, source)}: the corrected Laplacian "

@@ -63,6 +63,10 @@ class Stage:
     def build(self, ctx: BuildContext) -> Any:
         raise NotImplementedError
 
+    def scene_problem(self, config) -> str | None:
+        """Why this stage cannot serve the validated scene ``config`` (None: it can)."""
+        return None
+
     def fields_read(self) -> tuple[str, ...]:
         """Fields read by this configured instance (may depend on its params)."""
         return self.reads

@@ -15,7 +15,7 @@ _BUILTINS = {
     "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg", "mpsframe.stages.solver.numba_cg"),
     "collision": ("mpsframe.stages.collision.none", "mpsframe.stages.collision.pairwise"),
     "shifting": ("mpsframe.stages.shifting.none", "mpsframe.stages.shifting.fickian"),
-    "friction": ("mpsframe.stages.friction.none", "mpsframe.stages.friction.log_law"),
+    "friction": ("mpsframe.stages.friction.none", "mpsframe.stages.friction.log_law", "mpsframe.stages.friction.manning"),
 }
 
 

@@ -1,6 +1,7 @@
 """Friction stages: ``none`` assembles no phase (the paper's free-slip walls), ``log_law``
-adds one before the explicit prediction; Manning's n is converted by Strickler's
-relation; both roughness parameters at once are refused."""
+and ``manning`` add one before the explicit prediction; Manning's n is converted by
+Strickler's relation for the log law; both roughness parameters at once are refused;
+``manning`` refuses a scene whose gravity is not along the last axis."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,7 +17,7 @@ CONFIG = Path(__file__).resolve().parents[2] / "configs" / "collapse2d.yaml"
 
 
 def test_builtins_registered():
-    assert {"none", "log_law"} <= set(REGISTRIES["friction"].names())
+    assert {"none", "log_law", "manning"} <= set(REGISTRIES["friction"].names())
 
 
 def test_none_assembles_no_phase_and_log_law_one_before_predict():
@@ -35,3 +36,22 @@ def test_manning_to_sand_roughness():
     assert P(roughness=1e-3).sand_roughness() == 1e-3
     with pytest.raises(ValidationError, match="either"):
         P(roughness=1e-3, manning=0.01)
+
+
+def test_manning_adds_a_phase_and_its_depth_field():
+    sim = build_simulation(resolve_file(CONFIG, ["numerics.l0=0.02", "numerics.stages.friction.type=manning",
+                                                 "numerics.stages.friction.n=0.01"]))
+    names = sim.phase_names()
+    assert names.index("wall_friction") == names.index("predict") - 1
+    assert "column_depth" in sim.state
+    sim.step(sim.choose_dt())
+    fluid = sim.state["type"] == 0
+    assert abs(sim.state["column_depth"][fluid].max() - 0.2) <= 0.02  # the 0.2 m column
+
+
+def test_manning_needs_downward_gravity_along_the_last_axis(tmp_path):
+    from mpsframe.config.loader import ConfigError
+
+    with pytest.raises(ConfigError, match=r"numerics.stages.friction.*gravity along the last axis"):
+        resolve_file(CONFIG, ["numerics.stages.friction.type=manning", "numerics.stages.friction.n=0.01",
+                              "physics.gravity=[9.8, 0.0]"])
