@@ -63,6 +63,7 @@ numerics:
   stages:
     gradient: {type: corrected, reference: min_dynamic}
     solver: {type: pcg}  # CG with Jacobi compiled by numba, on every core
+    friction: {type: manning, n: 0.01}  # the authors' value for the flume
 run:
   end_time: 30.0
   gauge_interval: 0.05

@@ -39,6 +39,9 @@ numerics:
   stages:
     gradient: {type: corrected, reference: min_dynamic}
     solver: {type: bicgstab}
+    # bed resistance over the water column, n of the data's source model (README
+    # "Validation": without it the surge reaches P2 and P3 1.1 and 1.5 s early)
+    friction: {type: manning, n: 0.0125}
 run:
   end_time: 40.0
   gauge_interval: 0.02

@@ -242,8 +242,9 @@ def _write_markdown(rep: _Report) -> None:
     lines += [f"Notes: {n}" for n in run.notes] + ([""] if run.notes else [])
     if rep.result.metrics:
         lines += ["## Gauge metrics", "", metrics_markdown(rep.result.metrics),
-                  f"Arrival: first time |h − h(0)| > {cfg.gauge_threshold_m:g} m"
+                  f"Arrival: first time h departs from h(0) by more than {cfg.gauge_threshold_m:g} m"
                   + (f" for at least {cfg.arrival_persist_s:g} s" if cfg.arrival_persist_s else "")
+                  + " (the simulated arrival counts the same direction, rise or fall, as the measured one)"
                   + f"; h(0) is a record's first sample if it starts by t = {cfg.initial_window_s:g} s, "
                   "else the simulated h(0). Arrival ok: |error| ≤ "
                   f"{cfg.arrival_tolerance_s:g} s. Peak: maximum depth over the overlap of both records. "

@@ -61,8 +61,10 @@ def initial_depth(t: np.ndarray, h: np.ndarray, window_s: float = 0.5, fallback:
 
 
 def arrival_time(t: np.ndarray, h: np.ndarray, threshold: float = 0.01,
-                 baseline: float | None = None, persist_s: float = 0.0) -> float | None:
-    """First time ``|h - baseline|`` exceeds ``threshold`` for at least ``persist_s`` (s), or None.
+                 baseline: float | None = None, persist_s: float = 0.0, direction: int = 0) -> float | None:
+    """First time h departs from ``baseline`` by more than ``threshold`` (m) for at least
+    ``persist_s`` (s), or None: ``direction`` +1 counts a rise only (a wave arriving),
+    -1 a fall only (a reservoir drawing down), 0 either.
 
     ``baseline`` defaults to the first sample.  ``t`` must be sorted (ties allowed).
     """
@@ -70,7 +72,8 @@ def arrival_time(t: np.ndarray, h: np.ndarray, threshold: float = 0.01,
     if t.size == 0:
         return None
     b = float(h[0]) if baseline is None else float(baseline)
-    above = np.abs(h - b) > threshold + _EPS_M
+    change = h - b if direction > 0 else (b - h if direction < 0 else np.abs(h - b))
+    above = change > threshold + _EPS_M
     cand = np.flatnonzero(above)
     if cand.size == 0:
         return None
@@ -117,13 +120,21 @@ def compare_gauge(name: str, t_sim: np.ndarray, h_sim: np.ndarray,
     m = GaugeMetrics(gauge=name, reference=reference)
     m.h0_sim_m = initial_depth(t_sim, h_sim, initial_window_s, 0.0) if t_sim.size else None
     b_sim = 0.0 if m.h0_sim_m is None else m.h0_sim_m
-    m.arrival_sim_s = arrival_time(t_sim, h_sim, threshold, b_sim, persist_s)
     if t_meas is None or h_meas is None or len(t_meas) == 0:
+        m.arrival_sim_s = arrival_time(t_sim, h_sim, threshold, b_sim, persist_s)
         m.t_peak_sim_s, m.peak_sim_m = peak(t_sim, h_sim)
         return m
     t_meas, h_meas = _clean(t_meas, h_meas)
     m.h0_meas_m = initial_depth(t_meas, h_meas, initial_window_s, b_sim)
     m.arrival_meas_s = arrival_time(t_meas, h_meas, threshold, m.h0_meas_m, persist_s)
+    # the simulated arrival is the same kind of event as the measured one: a rise where
+    # the measured depth first rises (so a settling pool does not count), a fall where
+    # it first falls (a reservoir gauge)
+    direction = 0
+    if m.arrival_meas_s is not None:
+        first = h_meas[np.searchsorted(t_meas, m.arrival_meas_s)]
+        direction = 1 if first > m.h0_meas_m else -1
+    m.arrival_sim_s = arrival_time(t_sim, h_sim, threshold, b_sim, persist_s, direction)
     if m.arrival_sim_s is not None and m.arrival_meas_s is not None:
         m.arrival_error_s = m.arrival_sim_s - m.arrival_meas_s
         m.arrival_ok = abs(m.arrival_error_s) <= arrival_tolerance_s

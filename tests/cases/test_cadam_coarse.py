@@ -1,16 +1,16 @@
 """Case A at l0 = 0.05 m for 8 s: the surge reaches P1 within 0.3 s of the measured
 arrival (CADAM, digitized; mpsframe/data/cadam_triangular_sill/).
 
-Marked ``validation`` (4 minutes).  With the config's stable set the run completes and
-the surge reaches P1 at 1.04 s against 1.34 s measured: 0.30 s early, on the edge of
-the tolerance (README, Validation).
+In the default suite (about 3 minutes on two cores).  With the config's stable set and
+its Manning bed friction (n = 0.0125) the surge reaches P1 at 1.10 s against 1.34 s
+measured, 0.24 s early; without the friction it was 1.04 s, on the edge of the
+tolerance (README, Validation).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
@@ -21,7 +21,6 @@ from mpsframe.report.metrics import arrival_time
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
-@pytest.mark.validation
 def test_coarse_case_a_reaches_p1_on_time():
     sim = build_simulation(resolve_file(CONFIGS / "cadam2d.yaml", ["numerics.l0=0.05", "run.end_time=8"]))
     gauge = np.array([[19.5]])

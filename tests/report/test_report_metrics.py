@@ -96,3 +96,16 @@ def test_no_reference_gives_sim_only_row_and_tables_render(tmp_path):
     assert [r["gauge"] for r in back] == ["free", "P"]
     assert back[0]["arrival_meas_s"] == "" and float(back[1]["arrival_error_s"]) == pytest.approx(0.2)
     assert set(back[0]) == set(GaugeMetrics.__dataclass_fields__)
+
+
+def test_simulated_arrival_counts_the_direction_of_the_measured_one():
+    # a pool that settles by 0.02 m before the bore arrives: the fall is not the arrival
+    settle = wave(T, 7.5, h0=0.15) - 0.02 * np.clip((T - 3.0) / 1.0, 0.0, 1.0)
+    m = compare_gauge("P4", T, settle, T, wave(T, 7.4, h0=0.15))
+    assert m.arrival_sim_s == pytest.approx(7.5, abs=0.35) and m.arrival_sim_s > 7.0
+    assert arrival_time(T, settle, 0.01, 0.15) < 4.0  # either direction: the settling
+    # a reservoir gauge: the measured depth falls, so the simulated fall is its arrival
+    drain_m = 0.40 - 0.02 * np.clip(T - 1.0, 0.0, None)
+    drain_s = 0.40 - 0.02 * np.clip(T - 1.2, 0.0, None)
+    m = compare_gauge("G6", T, drain_s, T, drain_m)
+    assert m.arrival_error_s == pytest.approx(0.2, abs=0.011)
