@@ -20,6 +20,9 @@ numerics:
   stages:
     gradient: {type: corrected, reference: min_dynamic}
     solver: {type: bicgstab}
+    # inelastic collision of neighbours approaching closer than the lattice spacing:
+    # damps the slow mode that otherwise grows in water at rest (README "Validation")
+    collision: {type: pairwise, distance: 1.0}
 run:
   end_time: 5.0
   gauge_interval: 0.05
