@@ -42,6 +42,9 @@ numerics:
     # bed resistance over the water column, n of the data's source model (README
     # "Validation": without it the surge reaches P2 and P3 1.1 and 1.5 s early)
     friction: {type: manning, n: 0.0125}
+    # inelastic collision of neighbours closer than l0 (the stable set; with 0.5 l0 a
+    # spray particle was shot out of the 2 m high flume at t = 11.8 s)
+    collision: {type: pairwise, distance: 1.0}
 run:
   end_time: 40.0
   gauge_interval: 0.02
