@@ -14,6 +14,7 @@ the PPE; it needs wall layers out to the largest influence radius.
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from mpsframe.core.operators import distance2
@@ -63,16 +64,45 @@ def lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, r
     return pmin
 
 
+@njit(cache=True)
+def nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2):
+    """(distance in m, wall particle j) of the solid surface nearest to fluid particle i.
+
+    The distance to the surface near wall particle j is ``(r_i - r_j).n_j - depth_j``
+    (``depth_j`` = depth of j below the surface); only wall particles within
+    sqrt(reach2) of i are consulted.  j = -1 when there are none.
+    """
+    dim = x.shape[1]
+    best = np.inf
+    jw = -1
+    for k in range(nbr_start[i], nbr_start[i + 1]):
+        j = nbr_index[k]
+        if ptype[j] == 0:
+            continue
+        r2 = 0.0
+        d = 0.0
+        for a in range(dim):
+            dx = x[i, a] - x[j, a]
+            r2 += dx * dx
+            d += dx * normal[j, a]
+        if r2 >= reach2:
+            continue
+        d -= depth[j]
+        if d < best:
+            best = d
+            jw = j
+    return best, jw
+
+
 @njit(cache=True, parallel=True)
 def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, clearance, reach):
     """Keep fluid particles at least ``clearance`` (m) outside every solid surface.
 
-    The distance of fluid particle i to the surface near wall particle j is
-    ``(r_i - r_j).n_j - depth_j`` (``depth_j`` = depth of j below the surface, m).
-    A particle closer than ``clearance`` is moved out along n_j and its velocity into
-    the wall removed — the kinematic no-penetration condition that the pressure
-    alone cannot give a free-surface particle (P = 0 there).  Returns nothing; only
-    wall particles within ``reach`` (m) of i are consulted.
+    A particle closer than ``clearance`` to its nearest surface (:func:`nearest_surface`)
+    is moved out along that wall's normal and its velocity into the wall removed — the
+    kinematic no-penetration condition that the pressure alone cannot give a
+    free-surface particle (P = 0 there).  Returns nothing; only wall particles within
+    ``reach`` (m) of i are consulted.
     """
     dim = x.shape[1]
     reach2 = reach * reach
@@ -80,26 +110,10 @@ def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, cle
         if ptype[i] != 0:
             continue
         for _ in range(2):  # a corner may need a second pass
-            worst = 0.0
-            jw = -1
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                j = nbr_index[k]
-                if ptype[j] == 0:
-                    continue
-                r2 = 0.0
-                d = 0.0
-                for a in range(dim):
-                    dx = x[i, a] - x[j, a]
-                    r2 += dx * dx
-                    d += dx * normal[j, a]
-                if r2 >= reach2:
-                    continue
-                deficit = clearance - (d - depth[j])
-                if deficit > worst:
-                    worst = deficit
-                    jw = j
-            if jw < 0:
+            d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2)
+            if jw < 0 or d >= clearance:
                 break
+            worst = clearance - d
             vn = 0.0
             for a in range(dim):
                 x[i, a] += worst * normal[jw, a]

@@ -155,6 +155,15 @@ def build_neighbour_rows(x, radius, wanted):
     return counts, index
 
 
+@njit(cache=True, inline="always")
+def _closer(x, i, j, radius2):
+    r2 = 0.0
+    for d in range(x.shape[1]):
+        dx = x[j, d] - x[i, d]
+        r2 += dx * dx
+    return r2 < radius2
+
+
 @njit(cache=True, parallel=True)
 def restrict_neighbour_list(x, start, index, radius):
     """The pairs of a CSR list closer than ``radius`` (m), in the same order.
@@ -163,18 +172,12 @@ def restrict_neighbour_list(x, start, index, radius):
     in 3D a list at 2.1 l0 holds a third of the pairs of one at 3.1 l0.
     """
     n = start.shape[0] - 1
-    dim = x.shape[1]
     radius2 = radius * radius
     counts = np.zeros(n + 1, dtype=np.int64)
     for i in prange(n):
         c = 0
         for k in range(start[i], start[i + 1]):
-            j = index[k]
-            r2 = 0.0
-            for d in range(dim):
-                dx = x[j, d] - x[i, d]
-                r2 += dx * dx
-            if r2 < radius2:
+            if _closer(x, i, index[k], radius2):
                 c += 1
         counts[i + 1] = c
     for i in range(n):
@@ -183,12 +186,7 @@ def restrict_neighbour_list(x, start, index, radius):
     for i in prange(n):
         c = counts[i]
         for k in range(start[i], start[i + 1]):
-            j = index[k]
-            r2 = 0.0
-            for d in range(dim):
-                dx = x[j, d] - x[i, d]
-                r2 += dx * dx
-            if r2 < radius2:
-                out[c] = j
+            if _closer(x, i, index[k], radius2):
+                out[c] = index[k]
                 c += 1
     return counts, out

@@ -19,6 +19,8 @@ import math
 
 from numba import njit, prange
 
+from mpsframe.core.boundary import nearest_surface
+
 KAPPA = 0.41
 
 
@@ -45,8 +47,8 @@ def friction_velocity(u, y, ks, nu):
 def apply_wall_friction(x, v, ptype, normal, depth, nbr_start, nbr_index, l0, ks, nu, dt):
     """Slow the tangential velocity of fluid particles within l0 of a solid surface.
 
-    The nearest surface is found from the wall particles' outward normals and depths
-    (distance ``(r_i - r_j).n_j - depth_j``, as the wall clearance).
+    The nearest surface is :func:`mpsframe.core.boundary.nearest_surface`, as for the
+    wall clearance.
     """
     dim = x.shape[1]
     y = 0.5 * l0  # centre of the first lattice layer
@@ -54,25 +56,8 @@ def apply_wall_friction(x, v, ptype, normal, depth, nbr_start, nbr_index, l0, ks
     for i in prange(x.shape[0]):
         if ptype[i] != 0:
             continue
-        nearest = l0
-        jw = -1
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_index[k]
-            if ptype[j] == 0:
-                continue
-            r2 = 0.0
-            d = 0.0
-            for a in range(dim):
-                dx = x[i, a] - x[j, a]
-                r2 += dx * dx
-                d += dx * normal[j, a]
-            if r2 >= reach2:
-                continue
-            d -= depth[j]
-            if d < nearest:
-                nearest = d
-                jw = j
-        if jw < 0:
+        d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2)
+        if jw < 0 or d >= l0:
             continue
         vn = 0.0
         for a in range(dim):
