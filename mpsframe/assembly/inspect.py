@@ -41,9 +41,11 @@ def schedule_text(params: BaseModel, default_every_s: float) -> str:
 def memory_estimate(sim) -> dict[str, float]:
     """Bytes of the particle arrays, the neighbour list and the PPE matrix (estimates).
 
-    Neighbour list: N x (lattice points within the largest radius + skin) x 4 B, the skin
-    taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H.
-    PPE matrix: (fluid + wall rows) x (1 + lattice points within re_laplacian) x 12 B.
+    Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
+    largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
+    it is shorter; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
+    for the domain height H.  PPE matrix: fluid rows x (1 + lattice points within
+    re_laplacian) x 12 B (wall particles carry no unknown).
     """
     from mpsframe.core.lattice import stencil_offsets
 
@@ -56,9 +58,12 @@ def memory_estimate(sim) -> dict[str, float]:
     skin = 2.0 * dt * (math.sqrt(2.0 * g * height) + g * dt)
     r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
     per_particle = len(stencil_offsets(ctx.dim, ctx.l0, r_max + skin))
-    nbr = n * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     counts = sim.particles.counts()
-    rows = counts["fluid"] + counts["wall"]
+    rows = counts["fluid"]
+    nbr = rows * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)  # as the pipeline's restricted list
+    if r_near < 0.9 * r_max:
+        nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
     return {"particle_arrays": arrays, "neighbour_list": nbr, "neighbours_per_particle": per_particle,

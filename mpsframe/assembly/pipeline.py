@@ -52,13 +52,15 @@ class SolverStats:
     iterations_max: int = 0
     residual_max: float = 0.0
     unknowns_last: int = 0
+    nonzeros_last: int = 0
 
-    def add(self, iterations: int, residual: float, unknowns: int) -> None:
+    def add(self, iterations: int, residual: float, unknowns: int, nonzeros: int = 0) -> None:
         self.solves += 1
         self.iterations_total += iterations
         self.iterations_max = max(self.iterations_max, iterations)
         self.residual_max = max(self.residual_max, residual)
         self.unknowns_last = unknowns
+        self.nonzeros_last = nonzeros
 
     def as_dict(self) -> dict:
         return {
@@ -68,6 +70,7 @@ class SolverStats:
             "iterations_max": self.iterations_max,
             "relative_residual_max": self.residual_max,
             "unknowns_last": self.unknowns_last,
+            "nonzeros_last": self.nonzeros_last,
         }
 
 
@@ -282,7 +285,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         x0 = np.empty(rows.shape[0])
         gather_pressure(st["p"], rows, x0)
         result = solve(A, b, x0)
-        sim.solver_stats.add(result.iterations, result.residual, rows.shape[0])
+        sim.solver_stats.add(result.iterations, result.residual, rows.shape[0], A.nnz)
         if not result.converged:
             raise StepFailure(
                 "solver",
