@@ -1,4 +1,4 @@
-"""The ``mpsframe`` command line: run, check, stages, info, schema, report, replay, export.
+"""The ``mpsframe`` command line: run, resume, check, stages, info, schema, report, replay, export.
 
 Exit codes: 0 done (also a run stopped by max_steps); 1 an output failed during a run or
 an unexpected error (traceback shown); 2 invalid config, unknown stage or sink, missing
@@ -66,7 +66,6 @@ def _load_plugins(files: list[str] | None, config: str | None) -> None:
 # -- commands -------------------------------------------------------------------------------------
 def cmd_run(args) -> int:
     from mpsframe.assembly import rundir
-    from mpsframe.assembly.inspect import summary_table
     from mpsframe.assembly.run import StopRequest, check_sinks_available, handle_signals, load_gauge_references, run_simulation
 
     stop = StopRequest()
@@ -84,6 +83,13 @@ def cmd_run(args) -> int:
         print(f"mpsframe: run directory {out}", file=sys.stderr, flush=True)
         summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
                                  startup_from_process_start=True)
+    return _finish(summary, stop, out)
+
+
+def _finish(summary: dict, stop, out: Path) -> int:
+    """Print the summary table and the closing line; the exit code of a run."""
+    from mpsframe.assembly.inspect import summary_table
+
     print(summary_table(summary))
     if summary["status"] == "failed":
         reason = summary.get("stop_reason")
@@ -94,6 +100,36 @@ def cmd_run(args) -> int:
         print(f"mpsframe: {summary['message']}; the files are in {out}", file=sys.stderr)
         return 128 + int(stop.signum)
     return EXIT_OK
+
+
+def cmd_resume(args) -> int:
+    from mpsframe.assembly import rundir
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.assembly.resume import ResumeError, load_resume_point
+    from mpsframe.assembly.run import StopRequest, check_sinks_available, handle_signals, load_gauge_references, run_simulation
+
+    stop = StopRequest()
+    with handle_signals(stop):
+        out = Path(args.run_dir)
+        point = load_resume_point(out)
+        overrides = [f"run.end_time={args.end_time!r}"] if args.end_time is not None else []
+        # a step cap of the stopped run (--max-steps) is what stopped it: it does not carry over
+        overrides.append(f"run.max_steps={point.step + args.max_steps if args.max_steps else 'null'}")
+        res = resolve_file(out / rundir.CONFIG_FILE, overrides)
+        end = res.config.run.end_time
+        if point.t >= end - 1e-9 * max(1.0, abs(end)):
+            raise ResumeError(f"cannot resume {out}: it already reached t = {point.t:g} s of end_time = {end:g} s; "
+                              "give a later --end-time to extend it.")
+        check_sinks_available(res)
+        refs = load_gauge_references(res)
+        if stop.is_set():
+            print("mpsframe: interrupted before the run continued; nothing was changed", file=sys.stderr)
+            return 128 + int(stop.signum)
+        print(f"mpsframe: continuing {out} from t = {point.t:.6g} s (step {point.step}) to {end:g} s",
+              file=sys.stderr, flush=True)
+        summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
+                                 startup_from_process_start=True, resume=point)
+    return _finish(summary, stop, out)
 
 
 def cmd_check(args) -> int:
@@ -172,6 +208,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar (status lines every ~10 s instead)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N", help="stop after N steps (sets run.max_steps)")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("resume", help="continue a stopped run in its own run directory",
+                       description="Continue RUN_DIR from its final_state.npz with its config.resolved.yaml: "
+                                   "the gauge series and snapshot index are appended, recordings that cannot "
+                                   "be appended (mcap, rerun) start a new file <name>.seg<k>.<ext>, and "
+                                   "summary.json lists the segments.")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--end-time", type=float, metavar="T", help="run to T s instead of the config's run.end_time")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (status lines every ~10 s instead)")
+    p.add_argument("--max-steps", type=_positive_int, metavar="N",
+                   help="stop after N more steps (the stopped run's own step cap does not carry over)")
+    p.set_defaults(func=cmd_resume)
 
     p = sub.add_parser("check", help="validate a scene and print the resolved pipeline",
                        description="Validate CONFIG (both phases), build its particles and stages without "

@@ -39,6 +39,9 @@ class Resolved:
         for kind, stage in self.stages.items():
             data["numerics"]["stages"][kind] = {"type": stage.name, **stage.params.model_dump(mode="json")}
         data["outputs"] = [{"type": s.name, **s.params.model_dump(mode="json", exclude_none=True)} for s in self.sinks]
+        if self.source is not None:  # plugin files stay loadable from the run directory
+            base = Path(self.source).resolve().parent
+            data["plugins"] = [str(base / f) if not Path(f).is_absolute() else f for f in data.get("plugins", [])]
         return data
 
     def to_yaml(self) -> str:

@@ -31,6 +31,7 @@ import numpy as np
 from mpsframe.assembly import rundir
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.resolve import Resolved
+from mpsframe.assembly.resume import ResumePoint, restore
 from mpsframe.config import ConfigError
 from mpsframe.sinks.base import Frame, RunInfo, ScheduleClock, SinkHost, freeze
 from mpsframe.sinks.gauges_csv import GaugesCsv, GaugesCsvParams
@@ -222,6 +223,12 @@ class Outputs:
     def next_time(self) -> float:
         return min((h.clock.next_time() for h in self.hosts), default=math.inf)
 
+    def skip_until(self, t: float, step: int) -> None:
+        """Schedules continue after a frame at ``t`` (s), ``step`` already written."""
+        for k, host in enumerate(self.hosts):
+            host.clock.start_after(t)
+            self.last_step[k] = step
+
     def emit(self, wall: float, final: bool = False) -> None:
         """Hand a frame to every due sink (``final``: every sink not given this step yet)."""
         sim = self.sim
@@ -309,6 +316,8 @@ class _Clock:
     first_step_begin: float | None = None
     first_step_end: float | None = None
     loop_end: float | None = None
+    steps_before: int = 0  # steps of the earlier segments of a resumed run
+    previous: dict[str, Any] | None = None  # the summary those segments left
 
 
 def make_summary(status: str, message: str, res: Resolved, sim: Simulation | None, clock: _Clock,
@@ -320,10 +329,16 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
     startup = (base + clock.first_step_begin - clock.call) if clock.first_step_begin else None
     first = (clock.first_step_end - clock.first_step_begin) if clock.first_step_end else None
     loop_wall = ((clock.loop_end or now) - clock.first_step_begin) if clock.first_step_begin else 0.0
-    steps = sim.step_index if sim else 0
-    # rates without the first step, which compiles or loads the numba cache
+    steps = sim.step_index if sim else clock.steps_before
+    # rates of this segment without its first step, which compiles or loads the numba cache
     warm_wall = ((clock.loop_end or now) - clock.first_step_end) if clock.first_step_end else 0.0
-    warm_steps = max(steps - 1, 0)
+    warm_steps = max(steps - clock.steps_before - 1, 0)
+    wall = base + now - clock.call
+    segment = {"t_from": clock.previous["t_reached"] if clock.previous else cfg.run.start_time,
+               "t_to": sim.t if sim else None, "steps": steps - clock.steps_before, "wall_time_s": wall,
+               "steps_per_s": warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
+               "status": status}
+    earlier = list(earlier_segments(clock.previous)) if clock.previous else []
     n = sim.state.n if sim else 0
     counts = sim.particles.counts() if sim else {}
     phase = dict(sim.timers) if sim else {}
@@ -337,7 +352,7 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "end_time": cfg.run.end_time,
         "t_reached": sim.t if sim else cfg.run.start_time,
         "steps": steps,
-        "wall_time_s": base + now - clock.call,
+        "wall_time_s": wall + sum(sg["wall_time_s"] or 0.0 for sg in earlier),
         "startup_s": startup,
         "startup_from": "process start" if clock.age_at_call is not None else "run_simulation() call",
         "first_step_s": first,
@@ -345,6 +360,7 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "loop_wall_s": loop_wall,
         "particles": {k: counts.get(k, 0) for k in ("fluid", "wall", "dummy")},
         "particles_total": n,
+        "removed_particles": sim.removed if sim else 0,
         "steps_per_s": warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
         "particle_steps_per_s": n * warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
         "phase_time_s": phase,
@@ -353,7 +369,17 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "sinks": outputs.stats() if outputs else {},
         "stages": {kind: st.name for kind, st in res.stages.items()},
         "machine": machine_info(),
+        "segments": earlier + [segment],
     }
+
+
+def earlier_segments(previous: dict[str, Any]) -> list[dict[str, Any]]:
+    """The segments a stopped run's summary records (one for a run never resumed)."""
+    if previous.get("segments"):
+        return previous["segments"]
+    return [{"t_from": previous.get("start_time"), "t_to": previous.get("t_reached"), "steps": previous.get("steps"),
+             "wall_time_s": previous.get("wall_time_s"), "steps_per_s": previous.get("steps_per_s"),
+             "status": previous.get("status")}]
 
 
 # -- the loop ----------------------------------------------------------------------------------------
@@ -368,6 +394,7 @@ def run_simulation(
     on_step: Callable[[Simulation], None] | None = None,
     stream=None,
     startup_from_process_start: bool = False,
+    resume: ResumePoint | None = None,
 ) -> dict[str, Any]:
     """Run ``res`` into the existing directory ``run_dir``; returns the summary.
 
@@ -376,9 +403,12 @@ def run_simulation(
     called after every step (tests); ``startup_from_process_start`` counts startup_s and
     wall_time_s from the process start (the CLI) instead of from this call.  A
     StepFailure or a failing sink gives status "failed"; other exceptions are re-raised
-    after the summary is written.
+    after the summary is written.  ``resume``: continue that stopped run's state in its
+    own ``run_dir`` (the sinks append; the summary adds a segment).
     """
     clock = _Clock(time.perf_counter(), process_age_s() if startup_from_process_start else None)
+    if resume is not None:
+        clock.steps_before, clock.previous = resume.step, resume.previous
     stream = stream or sys.stderr
     run_dir = Path(run_dir)
     cfg = res.config
@@ -397,6 +427,8 @@ def run_simulation(
     pending: BaseException | None = None
     try:
         sim = build_simulation(res)
+        if resume is not None:
+            restore(sim, resume)
         outputs = Outputs(sim, res)
         counts = sim.particles.counts()
         outputs.open(RunInfo(
@@ -404,10 +436,14 @@ def run_simulation(
             gauge_names=tuple(g.name for g in cfg.scene.gauges),
             gauge_positions=tuple(tuple(g.position) for g in cfg.scene.gauges),
             config=res.as_dict(), gauge_references=gauge_references, end_time=t_end,
+            resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
         ))
         rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
-        outputs.emit(time.perf_counter())  # the first frame, at start_time
-        bar = Progress(cfg.run.start_time, t_end, progress and cfg.run.progress and _isatty(stream), stream)
+        if resume is None:
+            outputs.emit(time.perf_counter())  # the first frame, at start_time
+        else:  # the frame at the saved state was the stopped run's last one
+            outputs.skip_until(sim.t, sim.step_index)
+        bar = Progress(sim.t, t_end, progress and cfg.run.progress and _isatty(stream), stream)
         while True:
             if sim.t >= t_end - eps:
                 status, reason = "completed", "end_time"

@@ -21,6 +21,7 @@ name        shape        unit   meaning
 from __future__ import annotations
 
 import math
+import os
 import queue
 import threading
 from abc import ABC, abstractmethod
@@ -68,6 +69,18 @@ class RunInfo:
     config: Mapping[str, Any]
     gauge_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     end_time: float = math.inf
+    #: simulated time (s) a resumed run continues from; None for a fresh run
+    resumed_at: float | None = None
+    #: 0 for a fresh run, k for its k-th continuation (``mpsframe resume``)
+    segment: int = 0
+
+    def output_path(self, filename: str) -> Path:
+        """``run_dir/filename``; in a continuation ``run_dir/<stem>.seg<k><suffix>``, so a
+        sink that cannot append to its file starts a new one instead of overwriting it."""
+        path = Path(self.run_dir) / filename
+        if self.segment:
+            path = path.with_name(f"{path.stem}.seg{self.segment}{path.suffix}")
+        return path
 
 
 class Schedule(BaseModel):
@@ -160,6 +173,12 @@ class ScheduleClock:
                 return True
             return False
         return True
+
+    def start_after(self, t: float, eps: float = 1e-9) -> None:
+        """Continue a time schedule whose frame at ``t`` (s) was already written."""
+        if self.every_s is not None:
+            while self._next_t <= t + eps:
+                self._next_t += self.every_s
 
     def next_time(self) -> float:
         """The next simulated time this clock is due at (inf if not time-based)."""
@@ -256,3 +275,26 @@ def freeze(arrays: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
         c.flags.writeable = False
         out[key] = c
     return MappingProxyType(out)
+
+
+# -- file helpers of the file sinks ------------------------------------------------------------
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary name and rename it over ``path``."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def keep_csv_rows_until(path: Path, t_last: float, t_column: int, header: str | None = None, eps: float = 1e-9) -> None:
+    """Cut the rows of a CSV whose time (s, column ``t_column``) is after ``t_last``.
+
+    A continued run appends to its series; rows a killed run wrote after its saved
+    state would otherwise repeat.  ValueError if ``header`` is given and the file does
+    not start with it (the file belongs to another scene)."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    if not lines or (header is not None and lines[0] != header):
+        raise ValueError(f"{path} does not start with the header '{header}'; it is not this run's series")
+    kept = lines[:1] + [ln for ln in lines[1:] if ln and float(ln.split(",")[t_column]) <= t_last + eps]
+    if len(kept) != len(lines):
+        write_atomic(path, "\n".join(kept) + "\n")

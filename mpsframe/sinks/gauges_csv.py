@@ -14,7 +14,7 @@ from typing import Any, ClassVar, Mapping
 
 from pydantic import Field
 
-from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, keep_csv_rows_until
 from mpsframe.sinks.registry import SINKS
 
 
@@ -43,8 +43,13 @@ class GaugesCsv(Sink):
         self.path = Path(run.run_dir) / self.params.file
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._n = len(run.gauge_names)
-        self._fh = open(self.path, "w", encoding="utf-8", newline="")
-        self._fh.write(",".join(("t_s", *run.gauge_names)) + "\n")
+        header = ",".join(("t_s", *run.gauge_names))
+        if run.resumed_at is not None and self.path.is_file():  # a continued run appends
+            keep_csv_rows_until(self.path, run.resumed_at, 0, header)
+            self._fh = open(self.path, "a", encoding="utf-8", newline="")
+        else:
+            self._fh = open(self.path, "w", encoding="utf-8", newline="")
+            self._fh.write(header + "\n")
         self._fh.flush()
 
     def write(self, frame: Frame) -> None:
@@ -61,3 +66,4 @@ class GaugesCsv(Sink):
 
     def describe_outputs(self) -> list[str]:
         return [str(self.path)] if self.path else []
+

@@ -103,7 +103,7 @@ class McapSink(Sink):
         from mcap_ros2.writer import Writer
 
         p = self.params
-        self.path = Path(run.run_dir) / p.filename
+        self.path = run.output_path(p.filename)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         comp = {"none": CompressionType.NONE, "lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}[p.compression]
         self._f = open(self.path, "wb")

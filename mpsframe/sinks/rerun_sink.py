@@ -175,7 +175,7 @@ class RerunSink(Sink):
 
     def open(self, run: RunInfo) -> None:
         p = self.params
-        self.path = Path(run.run_dir) / p.filename
+        self.path = run.output_path(p.filename)
         self._w = RerunWriter(
             self.path, application_id=p.application_id,
             recording_id=p.recording_id or Path(run.run_dir).resolve().name, dim=run.dim,

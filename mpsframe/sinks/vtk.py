@@ -16,7 +16,6 @@ so a stopped run leaves a valid index of complete files.  Never drops (``block``
 from __future__ import annotations
 
 import base64
-import os
 import zlib
 from pathlib import Path
 from typing import Any, ClassVar, Literal, Mapping
@@ -26,7 +25,7 @@ import numpy as np
 from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
-from mpsframe.sinks.base import Frame, RunInfo, Sink
+from mpsframe.sinks.base import Frame, RunInfo, Sink, write_atomic
 from mpsframe.sinks.registry import SINKS
 
 _VTK_TYPES = {np.dtype("float32"): "Float32", np.dtype("float64"): "Float64", np.dtype("int8"): "Int8",
@@ -52,13 +51,6 @@ def _data_array(name: str | None, a: np.ndarray, compress: bool, ncomp: int = 1)
     if ncomp > 1:
         attrs += f' NumberOfComponents="{ncomp}"'
     return f'<DataArray {attrs} format="binary">{encode_array(a, compress)}</DataArray>\n'
-
-
-def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", encoding="ascii") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 class VtkParams(rm.CloudParams):
@@ -93,6 +85,8 @@ class VtkSink(Sink):
         self.dir = Path(run.run_dir) / self.params.directory
         self.dir.mkdir(parents=True, exist_ok=True)
         self.pvd = self.dir / f"{self.params.basename}.pvd"
+        if run.resumed_at is not None and self.pvd.is_file():  # continue the collection
+            self.entries = [(t, f) for t, f in read_pvd_entries(self.pvd) if t <= run.resumed_at]
         self._write_pvd()
 
     def _verts(self, n: int, compress: bool) -> str:
@@ -152,3 +146,10 @@ class VtkSink(Sink):
 
     def describe_outputs(self) -> list[str]:
         return [str(self.pvd)] if self.dir else []
+
+
+def read_pvd_entries(path: Path) -> list[tuple[float, str]]:
+    """(time in s, file) of every data set a .pvd collection lists."""
+    import xml.etree.ElementTree as ET
+
+    return [(float(d.get("timestep")), d.get("file")) for d in ET.parse(path).getroot().iter("DataSet")]

@@ -1,11 +1,14 @@
-"""replay: a recording republished live, received in order by another process."""
+"""replay: a recording republished live, received in order by another process.
+
+The replays run as ``mpsframe replay`` subprocesses with a wall-clock limit, so a
+replay that never returns (its subscriber died under load) fails the test with its
+output instead of holding the suite."""
 from __future__ import annotations
 
 import time
 
 import pytest
 
-from mpsframe.sinks.cli_commands import main
 from mpsframe.sinks.mcap_sink import McapParams, McapSink, iter_messages
 from mpsframe.sinks.ros2 import ros_unavailable_reason
 
@@ -15,7 +18,10 @@ REASON = ros_unavailable_reason()
 pytestmark = pytest.mark.skipif(REASON is not None, reason=f"ROS 2 unavailable: {REASON}")
 
 
-def test_replay_republishes_in_order_with_clock(listener, tmp_path, capsys):
+REPLAY_LIMIT_S = 120
+
+
+def test_replay_republishes_in_order_with_clock(listener, tmp_path, mps):
     from mpsframe.sinks import ros_messages as rm
 
     n, n_frames, rate = 2000, 10, 0.5  # 0.09 s of simulated time played over 0.18 s
@@ -30,10 +36,11 @@ def test_replay_republishes_in_order_with_clock(listener, tmp_path, capsys):
         "/clock": (rm.CLOCK, n_frames),
     })
     t0 = time.monotonic()
-    assert main(["replay", str(rec), "--rate", str(rate), "--wait-subscribers", "15", "--delay", "0.3",
-                 "--depth", "20"]) == 0
+    r = mps.run_cli("replay", rec, "--rate", rate, "--wait-subscribers", "15", "--delay", "0.3", "--depth", "20",
+                    timeout=REPLAY_LIMIT_S)
     elapsed = time.monotonic() - t0
-    assert f"replayed {3 * n_frames} messages" in capsys.readouterr().out
+    assert r.returncode == 0, r.stderr
+    assert f"replayed {3 * n_frames} messages" in r.stdout
     assert elapsed >= (n_frames - 1) * S.DT / rate  # the recorded timing, scaled by the rate
 
     res = lst.result()
@@ -52,13 +59,13 @@ def test_replay_republishes_in_order_with_clock(listener, tmp_path, capsys):
     assert all(b > a for a, b in zip(recv_t["/clock"][:-1], recv_t["/mpsframe/particles"][1:]))
 
 
-def test_replay_topic_filter_keeps_clock(listener, tmp_path):
+def test_replay_topic_filter_keeps_clock(listener, tmp_path, mps):
     from mpsframe.sinks import ros_messages as rm
-    from mpsframe.sinks.replay import replay
 
     S.drive(McapSink(McapParams()), S.run_info(tmp_path, 3, 500), [S.frame(i, 500, 3) for i in range(4)])
     lst = listener({"/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, 4), "/clock": (rm.CLOCK, 4)})
-    sent = replay(tmp_path / "run.mcap", rate=0, topics=["/mpsframe/gauges"], wait_for_subscribers_s=15,
-                  delay_s=0.3, log=lambda s: None)
-    assert sent == {"/mpsframe/gauges": 4, "/clock": 4}
+    r = mps.run_cli("replay", tmp_path / "run.mcap", "--rate", "0", "--topics", "/mpsframe/gauges",
+                    "--wait-subscribers", "15", "--delay", "0.3", timeout=REPLAY_LIMIT_S)
+    assert r.returncode == 0, r.stderr
+    assert "replayed 8 messages: /clock 4, /mpsframe/gauges 4" in r.stdout
     assert not lst.result()["timed_out"]

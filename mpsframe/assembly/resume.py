@@ -1,0 +1,96 @@
+"""Continue a stopped run from its run directory (``mpsframe resume RUN_DIR``).
+
+A run that was stopped (Ctrl-C, SIGTERM, ``max_steps``, a session ending) left
+``final_state.npz`` (t, step, x, v, p, type of the last completed step),
+``summary.json`` and ``config.resolved.yaml``.  That is the whole state the next step
+reads: neighbours, number densities, the free surface and the PPE are recomputed
+from x and v each step, and p is only the solver's first guess.  The walls are
+rebuilt from the config and checked against the saved ones, so a config edited in
+between is refused instead of silently continued.  The continued run appends to the
+same gauge series and snapshot index, so the run directory reads as one record.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpsframe.assembly import rundir
+from mpsframe.assembly.pipeline import Simulation
+from mpsframe.core.fields import allocate
+
+
+class ResumeError(rundir.RunDirError):
+    """The run directory cannot be continued; ``str()`` is one paragraph for the user."""
+
+
+@dataclass(frozen=True)
+class ResumePoint:
+    """The last state of a stopped run and what its summary recorded."""
+
+    run_dir: Path
+    t: float  # s
+    step: int
+    arrays: dict[str, np.ndarray]  # x, v, p, type (as saved)
+    previous: dict[str, Any]  # the summary.json of the stopped run
+
+
+def load_resume_point(run_dir: Path) -> ResumePoint:
+    """Read final_state.npz and summary.json; ResumeError names the missing piece."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ResumeError(f"cannot resume {run_dir}: no such run directory.")
+    for name in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE):
+        if not (run_dir / name).is_file():
+            raise ResumeError(f"cannot resume {run_dir}: it has no {name} (only a run directory written by "
+                              "'mpsframe run' can be continued).")
+    try:
+        previous = rundir.read_summary(run_dir)
+        with np.load(run_dir / rundir.FINAL_STATE_FILE) as data:
+            arrays = {k: np.array(data[k]) for k in ("x", "v", "p", "type")}
+            t, step = float(data["t"]), int(data["step"])
+    except (ValueError, KeyError, OSError) as exc:
+        raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE} or {rundir.SUMMARY_FILE} "
+                          f"is unreadable ({exc}).") from None
+    if previous.get("status") == "failed":
+        raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); a failed "
+                          "state would fail again. Start it anew with 'mpsframe run'.")
+    return ResumePoint(run_dir, t, step, arrays, previous)
+
+
+def restore(sim: Simulation, point: ResumePoint) -> None:
+    """Put the saved particles into a freshly built ``sim`` (same walls, same order)."""
+    st = sim.state
+    built_walls = st["type"] != 0
+    saved_type = point.arrays["type"].astype(np.int8)
+    saved_walls = saved_type != 0
+    same = (int(built_walls.sum()) == int(saved_walls.sum())
+            and np.array_equal(st["type"][built_walls], saved_type[saved_walls])
+            and np.allclose(st["x"][built_walls], point.arrays["x"][saved_walls], rtol=0.0, atol=1e-9))
+    if not same:
+        raise ResumeError(
+            f"cannot resume {point.run_dir}: the walls its config builds ({int(built_walls.sum())} particles) "
+            f"are not the walls of its saved state ({int(saved_walls.sum())}); was config.resolved.yaml "
+            "edited? Only run.end_time may change on resume (--end-time).")
+    n, dim = saved_type.shape[0], st.dim
+    arrays = {}
+    for name, built in st.arrays.items():
+        a = allocate(name, n, dim)
+        a[saved_walls] = built[built_walls]  # wall normals and depths come from the geometry
+        arrays[name] = a
+    arrays["type"] = saved_type
+    for name in ("x", "v", "p"):
+        arrays[name] = np.ascontiguousarray(point.arrays[name], dtype=np.float64)
+    st.arrays.clear()
+    st.arrays.update(arrays)
+    sim.t, sim.step_index = point.t, point.step
+    sim.removed = int(point.previous.get("removed_particles", 0) or 0)
+    sim.timers.update(point.previous.get("phase_time_s") or {})
+    solver = point.previous.get("solver") or {}
+    stats = sim.solver_stats
+    stats.solves = int(solver.get("solves", 0))
+    stats.iterations_total = int(solver.get("iterations_total", 0))
+    stats.iterations_max = int(solver.get("iterations_max", 0))
+    stats.residual_max = float(solver.get("relative_residual_max") or 0.0)

@@ -1,0 +1,121 @@
+"""Continuing a stopped run (mpsframe/assembly/resume.py, ``mpsframe resume``): a run
+stopped after a few steps and resumed ends in the same state, with the same gauge
+series and snapshot index, as the run that was never stopped; what cannot be
+continued is refused with one paragraph.  Tiny collapsing column, a few steps."""
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from mpsframe.assembly import rundir
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.assembly.resume import ResumeError, load_resume_point
+from mpsframe.assembly.run import run_simulation
+
+# a column of 0.2 m x 0.4 m collapsing in a 0.5 m tank: every particle moves
+COLLAPSE = {
+    "scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.2, 0.4]}]},
+    "numerics": {"courant": 0.2},
+    "run": {"end_time": 0.03, "gauge_interval": 0.004},
+    "outputs": [{"type": "snapshots_npz", "every_s": 0.01}],
+}
+
+
+def _run(scene, out, **kw):
+    out.mkdir()
+    return run_simulation(resolve_file(scene), out, progress=False, **kw)
+
+
+def _resume(out, overrides=(), **kw):
+    point = load_resume_point(out)
+    return run_simulation(resolve_file(out / rundir.CONFIG_FILE, list(overrides)), out, progress=False,
+                          resume=point, **kw)
+
+
+def _rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.reader(fh))
+
+
+@pytest.fixture
+def collapse(mps, tmp_path):
+    return mps.write_scene(tmp_path / "collapse.yaml", mps.tiny_scene_dict(**COLLAPSE))
+
+
+def test_a_resumed_run_ends_where_the_uninterrupted_run_ends(collapse, tmp_path):
+    whole = _run(collapse, tmp_path / "whole")
+    first = _run(collapse, tmp_path / "split", max_steps=5)
+    assert first["status"] == "stopped" and first["steps"] == 5
+    second = _resume(tmp_path / "split")
+
+    assert whole["status"] == second["status"] == "completed"
+    assert second["steps"] == whole["steps"] > 5
+    assert second["t_reached"] == pytest.approx(whole["t_reached"], abs=1e-12)
+    with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(tmp_path / "split" / rundir.FINAL_STATE_FILE) as b:
+        assert np.abs(a["x"] - a["x"][0]).max() > 0  # the column did move
+        for key in ("x", "v", "p", "type"):
+            np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
+    # one record: the same gauge rows, plus the stopped segment's closing sample at step 5 (t = 0.010 s, off the 0.004 s grid)
+    whole_rows, split_rows = _rows(tmp_path / "whole" / "gauges.csv"), _rows(tmp_path / "split" / "gauges.csv")
+    t_split = [float(r[0]) for r in split_rows[1:]]
+    assert t_split == sorted(t_split) and len(set(t_split)) == len(t_split)
+    extra = [r for r in split_rows if r not in whole_rows]
+    assert len(extra) == 1 and float(extra[0][0]) == pytest.approx(first["t_reached"])
+    assert [r for r in split_rows if r in whole_rows] == whole_rows
+    snaps = lambda d: [float(r[1]) for r in _rows(d / "snapshots" / "index.csv")[1:]]
+    assert set(snaps(tmp_path / "whole")) <= set(snaps(tmp_path / "split"))
+
+    segments = second["segments"]
+    assert [s["steps"] for s in segments] == [5, whole["steps"] - 5]
+    assert segments[0]["t_to"] == pytest.approx(segments[1]["t_from"])
+    assert second["solver"]["solves"] == whole["solver"]["solves"]
+    assert json.loads((tmp_path / "split" / rundir.SUMMARY_FILE).read_text())["status"] == "completed"
+
+
+def test_rows_written_after_the_saved_state_are_not_repeated(collapse, tmp_path):
+    out = tmp_path / "run"
+    first = _run(collapse, out, max_steps=5)
+    with open(out / "gauges.csv", "a") as fh:  # a kill between a gauge row and the final state
+        fh.write(f"{first['t_reached'] + 0.001!r},0.5,0.5\n")
+    _resume(out)
+    t = [float(r[0]) for r in _rows(out / "gauges.csv")[1:]]
+    assert t == sorted(t) and len(set(t)) == len(t)
+
+
+def test_end_time_can_be_extended(collapse, tmp_path):
+    out = tmp_path / "run"
+    _run(collapse, out)
+    extended = _resume(out, ["run.end_time=0.04"])
+    assert extended["status"] == "completed" and extended["t_reached"] == pytest.approx(0.04)
+    assert len(extended["segments"]) == 2
+
+
+def test_a_changed_scene_is_refused(collapse, tmp_path):
+    out = tmp_path / "run"
+    _run(collapse, out, max_steps=2)
+    with pytest.raises(ResumeError, match="walls"):
+        _resume(out, ["numerics.l0=0.04"])
+
+
+def test_cli_resume_and_its_refusals(mps, collapse, tmp_path):
+    out = tmp_path / "run"
+    r = mps.run_cli("run", collapse, "--out", out, "--max-steps", "3", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    r = mps.run_cli("resume", out, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert "continuing" in r.stderr
+    assert json.loads((out / rundir.SUMMARY_FILE).read_text())["status"] == "completed"
+
+    r = mps.run_cli("resume", out)  # already at end_time
+    assert r.returncode == 2
+    assert "--end-time" in mps.assert_one_paragraph_error(r.stderr)
+    r = mps.run_cli("resume", tmp_path / "nowhere")
+    assert r.returncode == 2
+    assert "no such run directory" in mps.assert_one_paragraph_error(r.stderr)
+    (out / rundir.FINAL_STATE_FILE).unlink()
+    r = mps.run_cli("resume", out)
+    assert r.returncode == 2
+    assert rundir.FINAL_STATE_FILE in mps.assert_one_paragraph_error(r.stderr)
