@@ -31,6 +31,8 @@ scene:
     remove_outside: true
   fluid:
     - {min: [=x_res, =-half_width, 0.0], max: [=x_dam, =half_width, =h_res]}
+    # the gate sits at the downstream face of the wall (x = 0): its opening is full at t = 0
+    - {min: [=x_dam, =-half_gate, 0.0], max: [0.0, =half_gate, =h_res]}
     - {min: [0.0, =-half_width, 0.0], max: [=x_out, =half_width, =h_bed]}
   solids:
     - {type: tank, min: [=x_res, =-half_width, 0.0], max: [=x_out, =half_width, 1.0]}

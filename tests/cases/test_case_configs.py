@@ -73,3 +73,20 @@ def test_bend90_counts_at_paper_resolution():
     assert abs(c["fluid"] - 2.39 * 2.44 * 0.58 / l0**3) / c["fluid"] < 0.01
     # walls surround the reservoir and the channel only: fewer than the fluid
     assert 0 < c["wall"] < c["fluid"]
+
+
+def test_building3d_counts():
+    res = resolve_file(CONFIGS / "building3d.yaml")
+    cfg = res.config
+    l0 = cfg.numerics.l0
+    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
+    n_fluid = ps.counts()["fluid"]
+    # the reservoir (6.75 m x 3.60 m x 0.40 m) less the sloping side strips (0.34 m wide,
+    # 0.155 m high at the wall), plus the gate opening through the dam wall (0.8 x 1.0 m)
+    x, y, z = np.meshgrid(centres(-7.55, -0.80, l0), centres(-1.8, 1.8, l0), centres(0.0, 0.40, l0), indexing="ij")
+    strip = z < 0.155 * (1.0 - (1.8 - np.abs(y)) / 0.34)
+    gate = centres(-0.80, 0.0, l0).size * centres(-0.5, 0.5, l0).size * centres(0.0, 0.40, l0).size
+    expected = int((~strip).sum()) + gate  # the 0.02 m channel layer holds no centre at 0.05 m
+    assert abs(n_fluid - expected) <= 0.01 * expected, (n_fluid, expected)
+    volume = 6.75 * 3.6 * 0.4 - 2 * 6.75 * 0.5 * 0.34 * 0.155 + 0.8 * 1.0 * 0.4
+    assert abs(n_fluid * l0**3 - volume) / volume < 0.03
