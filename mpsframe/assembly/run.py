@@ -357,7 +357,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "startup_from": "process start" if clock.age_at_call is not None else "run_simulation() call",
         "first_step_s": first,
         "compile_time_s": sim.compile_time_s if sim else None,
-        "loop_wall_s": loop_wall,
+        # over all segments, as the phase times are
+        "loop_wall_s": loop_wall + float((clock.previous or {}).get("loop_wall_s") or 0.0),
         "particles": {k: counts.get(k, 0) for k in ("fluid", "wall", "dummy")},
         "particles_total": n,
         "removed_particles": sim.removed if sim else 0,

@@ -72,6 +72,7 @@ def test_a_resumed_run_ends_where_the_uninterrupted_run_ends(collapse, tmp_path)
     assert [s["steps"] for s in segments] == [5, whole["steps"] - 5]
     assert segments[0]["t_to"] == pytest.approx(segments[1]["t_from"])
     assert second["solver"]["solves"] == whole["solver"]["solves"]
+    assert second["loop_wall_s"] > first["loop_wall_s"]  # summed over segments, as the phase times
     assert json.loads((tmp_path / "split" / rundir.SUMMARY_FILE).read_text())["status"] == "completed"
 
 
