@@ -25,6 +25,13 @@ def centres(lo: float, hi: float, l0: float) -> np.ndarray:
     return c[(c >= lo - 1e-9 * l0) & (c < hi - 1e-9 * l0)]
 
 
+def particle_counts(name: str) -> tuple[dict[str, int], float]:
+    """(counts by particle type, l0 in m) of a config as shipped, without stepping."""
+    cfg = resolve_file(CONFIGS / name).config
+    l0 = cfg.numerics.l0
+    return build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers).counts(), l0
+
+
 def test_every_config_is_listed():
     assert {"cadam2d.yaml", "bend90.yaml", "building3d.yaml", "collapse2d.yaml", "tank2d.yaml"} <= set(ALL)
 
@@ -46,11 +53,8 @@ def test_bend90_runs_two_steps_coarse():
 
 
 def test_cadam2d_counts_at_paper_resolution():
-    res = resolve_file(CONFIGS / "cadam2d.yaml")
-    cfg = res.config
-    l0 = cfg.numerics.l0
-    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
-    n_fluid = ps.counts()["fluid"]
+    counts, l0 = particle_counts("cadam2d.yaml")
+    n_fluid = counts["fluid"]
     # reservoir: 15.5 m x 0.75 m; pool: 0.15 m deep from the sill's falling face to x = 38 m
     xs, zs = centres(0.0, 15.5, l0), centres(0.0, 0.75, l0)
     reservoir = xs.size * zs.size
@@ -63,11 +67,7 @@ def test_cadam2d_counts_at_paper_resolution():
 
 
 def test_bend90_counts_at_paper_resolution():
-    res = resolve_file(CONFIGS / "bend90.yaml")
-    cfg = res.config
-    l0 = cfg.numerics.l0
-    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
-    c = ps.counts()
+    c, l0 = particle_counts("bend90.yaml")
     expected = centres(0, 2.39, l0).size * centres(0, 2.44, l0).size * centres(0, 0.58, l0).size
     assert abs(c["fluid"] - expected) <= 0.01 * expected
     assert abs(c["fluid"] - 2.39 * 2.44 * 0.58 / l0**3) / c["fluid"] < 0.01
@@ -76,11 +76,8 @@ def test_bend90_counts_at_paper_resolution():
 
 
 def test_building3d_counts():
-    res = resolve_file(CONFIGS / "building3d.yaml")
-    cfg = res.config
-    l0 = cfg.numerics.l0
-    ps = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
-    n_fluid = ps.counts()["fluid"]
+    counts, l0 = particle_counts("building3d.yaml")
+    n_fluid = counts["fluid"]
     # the reservoir (6.75 m x 3.60 m x 0.40 m) less the sloping side strips (0.34 m wide,
     # 0.155 m high at the wall), plus the gate opening through the dam wall (0.8 x 1.0 m)
     x, y, z = np.meshgrid(centres(-7.55, -0.80, l0), centres(-1.8, 1.8, l0), centres(0.0, 0.40, l0), indexing="ij")
