@@ -92,6 +92,9 @@ def test_end_time_can_be_extended(collapse, tmp_path):
     extended = _resume(out, ["run.end_time=0.04"])
     assert extended["status"] == "completed" and extended["t_reached"] == pytest.approx(0.04)
     assert len(extended["segments"]) == 2
+    again = _resume(out, ["run.end_time=0.05"])  # a continuation continues too
+    assert [s["t_to"] for s in again["segments"]] == pytest.approx([0.03, 0.04, 0.05])
+    assert again["steps"] == sum(s["steps"] for s in again["segments"])
 
 
 def test_a_changed_scene_is_refused(collapse, tmp_path):
