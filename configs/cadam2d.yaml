@@ -51,4 +51,5 @@ run:
 outputs:
   - {type: snapshots_npz, every_s: 1.0}
 report:
+  arrival_tolerance_s: 0.2  # the paper-resolution target (0.3 s at l0 = 0.05 m, tests/cases/test_cadam_coarse.py)
   profile_times: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
