@@ -211,8 +211,11 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     """The end-of-run table printed by ``mpsframe run``."""
     p = summary.get("particles", {})
     lines = [f"run {summary['status']}: {summary.get('message', '')}"]
+    built = sum(p.get(k, 0) for k in ("fluid", "wall", "dummy"))
+    now = summary.get("particles_total", 0)
+    left = f"; {built - now} fluid left through the open outlet, {now} remain" if now < built else ""
     lines.append(f"  particles     fluid {p.get('fluid', 0)}, wall {p.get('wall', 0)}, dummy {p.get('dummy', 0)}"
-                 f" (total {summary.get('particles_total', 0)})")
+                 f" (total {built} at the start{left})")
     lines.append(f"  steps         {summary['steps']}, t = {summary['t_reached']:.6g} s of end_time "
                  f"{summary['end_time']:g} s")
     lines.append(f"  wall time     {_s(summary['wall_time_s'])} s; before the first step {_s(summary['startup_s'])} s "
