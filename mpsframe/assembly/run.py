@@ -419,17 +419,19 @@ def run_simulation(
     eps = 1e-9 * max(1.0, abs(t_end))
     if gauge_references is None:
         gauge_references = load_gauge_references(res)
+    sim: Simulation | None = None
+    if resume is not None:  # a state that does not fit is refused before any file changes
+        sim = build_simulation(res)
+        restore(sim, resume)
     rundir.write_config(run_dir, res.to_yaml())
 
-    sim: Simulation | None = None
     outputs: Outputs | None = None
     status, message, reason = "failed", "", "error"
     bar = None
     pending: BaseException | None = None
     try:
-        sim = build_simulation(res)
-        if resume is not None:
-            restore(sim, resume)
+        if sim is None:
+            sim = build_simulation(res)
         outputs = Outputs(sim, res)
         counts = sim.particles.counts()
         outputs.open(RunInfo(

@@ -100,8 +100,11 @@ def test_end_time_can_be_extended(collapse, tmp_path):
 def test_a_changed_scene_is_refused(collapse, tmp_path):
     out = tmp_path / "run"
     _run(collapse, out, max_steps=2)
+    before = {f: (out / f).read_bytes() for f in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE, "gauges.csv")}
     with pytest.raises(ResumeError, match="walls"):
         _resume(out, ["numerics.l0=0.04"])
+    assert {f: (out / f).read_bytes() for f in before} == before  # nothing was touched
+    assert _resume(out)["status"] == "completed"  # and the run can still be continued
 
 
 def test_cli_resume_and_its_refusals(mps, collapse, tmp_path):
