@@ -62,6 +62,13 @@ class SolverStats:
         self.unknowns_last = unknowns
         self.nonzeros_last = nonzeros
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "SolverStats":
+        """The inverse of :meth:`as_dict` (a resumed run continues the counts)."""
+        return cls(int(d.get("solves", 0)), int(d.get("iterations_total", 0)), int(d.get("iterations_max", 0)),
+                   float(d.get("relative_residual_max") or 0.0), int(d.get("unknowns_last", 0)),
+                   int(d.get("nonzeros_last", 0)))
+
     def as_dict(self) -> dict:
         return {
             "solves": self.solves,

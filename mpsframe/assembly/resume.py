@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from mpsframe.assembly import rundir
-from mpsframe.assembly.pipeline import Simulation
+from mpsframe.assembly.pipeline import Simulation, SolverStats
 from mpsframe.core.fields import allocate
 
 
@@ -88,9 +88,4 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
     sim.t, sim.step_index = point.t, point.step
     sim.removed = int(point.previous.get("removed_particles", 0) or 0)
     sim.timers.update(point.previous.get("phase_time_s") or {})
-    solver = point.previous.get("solver") or {}
-    stats = sim.solver_stats
-    stats.solves = int(solver.get("solves", 0))
-    stats.iterations_total = int(solver.get("iterations_total", 0))
-    stats.iterations_max = int(solver.get("iterations_max", 0))
-    stats.residual_max = float(solver.get("relative_residual_max") or 0.0)
+    sim.solver_stats = SolverStats.from_dict(point.previous.get("solver") or {})

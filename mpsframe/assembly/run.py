@@ -333,11 +333,11 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
     # rates of this segment without its first step, which compiles or loads the numba cache
     warm_wall = ((clock.loop_end or now) - clock.first_step_end) if clock.first_step_end else 0.0
     warm_steps = max(steps - clock.steps_before - 1, 0)
+    rate = warm_steps / warm_wall if warm_wall > 0 and warm_steps else None  # steps/s
     wall = base + now - clock.call
     segment = {"t_from": clock.previous["t_reached"] if clock.previous else cfg.run.start_time,
                "t_to": sim.t if sim else None, "steps": steps - clock.steps_before, "wall_time_s": wall,
-               "steps_per_s": warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
-               "status": status}
+               "steps_per_s": rate, "status": status}
     earlier = list(earlier_segments(clock.previous)) if clock.previous else []
     n = sim.state.n if sim else 0
     counts = sim.particles.counts() if sim else {}
@@ -362,8 +362,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "particles": {k: counts.get(k, 0) for k in ("fluid", "wall", "dummy")},
         "particles_total": n,
         "removed_particles": sim.removed if sim else 0,
-        "steps_per_s": warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
-        "particle_steps_per_s": n * warm_steps / warm_wall if warm_wall > 0 and warm_steps else None,
+        "steps_per_s": rate,
+        "particle_steps_per_s": n * rate if rate is not None else None,
         "phase_time_s": phase,
         "output_prepare_s": outputs.prepare_s if outputs else 0.0,
         "solver": sim.solver_stats.as_dict() if sim else {},

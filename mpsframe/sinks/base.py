@@ -161,8 +161,7 @@ class ScheduleClock:
     def due(self, t: float, step: int, wall: float, eps: float = 1e-9) -> bool:
         if self.every_s is not None:
             if t + eps >= self._next_t:
-                while self._next_t <= t + eps:
-                    self._next_t += self.every_s
+                self.start_after(t, eps)
                 return True
             return False
         if self.every_steps is not None:
@@ -286,15 +285,20 @@ def write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def keep_csv_rows_until(path: Path, t_last: float, t_column: int, header: str | None = None, eps: float = 1e-9) -> None:
-    """Cut the rows of a CSV whose time (s, column ``t_column``) is after ``t_last``.
-
-    A continued run appends to its series; rows a killed run wrote after its saved
-    state would otherwise repeat.  ValueError if ``header`` is given and the file does
-    not start with it (the file belongs to another scene)."""
+def open_csv_series(path: Path, header: str, t_column: int, resumed_at: float | None, eps: float = 1e-9):
+    """Open a CSV time series for writing: a new file with ``header``, or, in a continued
+    run (``resumed_at``, s), the existing one for appending after cutting its rows later
+    than ``resumed_at`` (the time is column ``t_column``) — rows a killed run wrote after
+    its saved state would otherwise repeat.  ValueError if the existing file does not
+    start with ``header`` (it belongs to another scene)."""
+    if resumed_at is None or not path.is_file():
+        fh = open(path, "w", encoding="utf-8", newline="")
+        fh.write(header + "\n")
+        return fh
     lines = path.read_text(encoding="utf-8").splitlines()
-    if not lines or (header is not None and lines[0] != header):
+    if not lines or lines[0] != header:
         raise ValueError(f"{path} does not start with the header '{header}'; it is not this run's series")
-    kept = lines[:1] + [ln for ln in lines[1:] if ln and float(ln.split(",")[t_column]) <= t_last + eps]
+    kept = lines[:1] + [ln for ln in lines[1:] if ln and float(ln.split(",")[t_column]) <= resumed_at + eps]
     if len(kept) != len(lines):
         write_atomic(path, "\n".join(kept) + "\n")
+    return open(path, "a", encoding="utf-8", newline="")

@@ -14,7 +14,7 @@ from typing import Any, ClassVar, Mapping
 
 from pydantic import Field
 
-from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, keep_csv_rows_until
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, open_csv_series
 from mpsframe.sinks.registry import SINKS
 
 
@@ -43,13 +43,7 @@ class GaugesCsv(Sink):
         self.path = Path(run.run_dir) / self.params.file
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._n = len(run.gauge_names)
-        header = ",".join(("t_s", *run.gauge_names))
-        if run.resumed_at is not None and self.path.is_file():  # a continued run appends
-            keep_csv_rows_until(self.path, run.resumed_at, 0, header)
-            self._fh = open(self.path, "a", encoding="utf-8", newline="")
-        else:
-            self._fh = open(self.path, "w", encoding="utf-8", newline="")
-            self._fh.write(header + "\n")
+        self._fh = open_csv_series(self.path, ",".join(("t_s", *run.gauge_names)), 0, run.resumed_at)
         self._fh.flush()
 
     def write(self, frame: Frame) -> None:
@@ -66,4 +60,3 @@ class GaugesCsv(Sink):
 
     def describe_outputs(self) -> list[str]:
         return [str(self.path)] if self.path else []
-

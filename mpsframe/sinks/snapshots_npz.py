@@ -17,7 +17,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 from pydantic import Field
 
-from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, keep_csv_rows_until
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, open_csv_series
 from mpsframe.sinks.registry import SINKS
 
 KEYS = ("x", "v", "p", "type", "surface")
@@ -46,13 +46,7 @@ class SnapshotsNpz(Sink):
     def open(self, run: RunInfo) -> None:
         self.dir = Path(run.run_dir) / self.params.directory
         self.dir.mkdir(parents=True, exist_ok=True)
-        index = self.dir / "index.csv"
-        if run.resumed_at is not None and index.is_file():  # a continued run appends
-            keep_csv_rows_until(index, run.resumed_at, 1, "step,t_s,file")
-            self._index = open(index, "a", encoding="utf-8", newline="")
-        else:
-            self._index = open(index, "w", encoding="utf-8", newline="")
-            self._index.write("step,t_s,file\n")
+        self._index = open_csv_series(self.dir / "index.csv", "step,t_s,file", 1, run.resumed_at)
         self._index.flush()
 
     def write(self, frame: Frame) -> None:
