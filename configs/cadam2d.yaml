@@ -14,7 +14,9 @@ parameters:
 scene:
   name: cadam2d
   dimension: 2
-  domain: {min: [0.0, 0.0], max: [=length, 2.0]}
+  # open at the top: a splash drop thrown over the 2 m high flume is lost, not a failure
+  # (at l0 = 0.02 m one left at t = 12.15 s, where the overflow plunges into the pool)
+  domain: {min: [0.0, 0.0], max: [=length, 2.0], remove_outside: true}
   fluid:
     - {min: [0.0, 0.0], max: [=x_gate, =h_reservoir]}
     - {min: [=x_toe + sill_half_length, 0.0], max: [=length, =h_pool]}
@@ -38,7 +40,7 @@ numerics:
   laplacian: corrected
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: bicgstab}
+    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba, on every core (the corrected Laplacian is not symmetric)
     # bed resistance over the water column, n of the data's source model (README
     # "Validation": without it the surge reaches P2 and P3 1.1 and 1.5 s early)
     friction: {type: manning, n: 0.0125}

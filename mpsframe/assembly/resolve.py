@@ -91,7 +91,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
         raise ConfigError(
             f"invalid config: {format_location(('numerics', 'laplacian'), lines, source)}: the corrected Laplacian "
             f"gives a non-symmetric PPE matrix, which the solver '{stages['solver'].name}' cannot solve; "
-            "choose numerics.stages.solver.type: bicgstab."
+            "choose numerics.stages.solver.type: pbicgstab (or bicgstab, gmres)."
         )
     return Resolved(cfg, stages, sinks)
 

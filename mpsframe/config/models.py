@@ -254,7 +254,7 @@ class Numerics(Strict):
     dummy_layers: int = Field(0, ge=0, description="extra outer layers (type dummy) beyond the wall layers")
     wall_clearance: float = Field(0.3, ge=0, le=0.5, description="closest approach of a fluid particle to a solid surface, in l0 (a resting particle sits at 0.5)")
     laplacian: Literal["standard", "corrected"] = Field(
-        "standard", description="PPE Laplacian: eq. (6) as written, or first-order-consistent (needs a non-symmetric solver, e.g. bicgstab)"
+        "standard", description="PPE Laplacian: eq. (6) as written, or first-order-consistent (needs a non-symmetric solver, e.g. pbicgstab)"
     )
     compressibility: float = Field(1e-12, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
     clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -61,9 +61,10 @@ class _Report:
 
 
 def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
-                log: Callable[[str], None] = print) -> ReportResult:
-    """Write the report of ``run_dir`` into ``out_dir`` (default RUN_DIR/report/)."""
-    run = open_run_dir(run_dir)
+                log: Callable[[str], None] = print, overrides: Iterable[str] = ()) -> ReportResult:
+    """Write the report of ``run_dir`` into ``out_dir`` (default RUN_DIR/report/);
+    ``overrides`` (``report.key=value``) change what is drawn and judged, not the run."""
+    run = open_run_dir(run_dir, overrides)
     out = Path(out_dir) if out_dir is not None else run.path / "report"
     out.mkdir(parents=True, exist_ok=True)
     rep = _Report(run, out, log)

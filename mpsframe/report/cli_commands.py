@@ -19,6 +19,9 @@ def register_commands(subparsers) -> None:
     )
     p.add_argument("run_dir", help="folder written by `mpsframe run` (holds config.resolved.yaml)")
     p.add_argument("--out", default=None, help="output folder (default: RUN_DIR/report)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="report.KEY=VALUE",
+                   help="change a key of the run's report section for this report (repeatable), "
+                        "e.g. --set report.arrival_tolerance_s=0.2")
     p.add_argument("-q", "--quiet", action="store_true", help="print only warnings and errors")
     p.set_defaults(func=run_report_command)
 
@@ -31,7 +34,7 @@ def run_report_command(args: argparse.Namespace) -> int:
         from mpsframe.report.build import make_report
 
         log = (lambda msg: None) if getattr(args, "quiet", False) else print
-        result = make_report(args.run_dir, args.out, log=log)
+        result = make_report(args.run_dir, args.out, log=log, overrides=getattr(args, "overrides", []))
     except ReportError as exc:
         print(f"mpsframe report: error: {exc}", file=sys.stderr)
         return 2

@@ -12,12 +12,13 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 import yaml
 from pydantic import ValidationError
 
+from mpsframe.config import ConfigError, apply_overrides
 from mpsframe.config.report import ReportConfig
 
 FLUID, WALL, DUMMY = 0, 1, 2  # particle type codes in snapshots
@@ -79,8 +80,11 @@ class RunDir:
         return min(self.snapshots, key=lambda e: (abs(e.t - t), e.t))
 
 
-def open_run_dir(path: str | Path) -> RunDir:
-    """Load a run directory; raise ReportError with a readable paragraph if it is not one."""
+def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
+    """Load a run directory; raise ReportError with a readable paragraph if it is not one.
+
+    ``overrides`` (``report.key=value``, as ``--set``) change the report section only: the
+    run itself is what it was."""
     p = Path(path)
     if not p.exists():
         raise ReportError(f"Run directory '{p}' does not exist. Give the folder that "
@@ -93,8 +97,9 @@ def open_run_dir(path: str | Path) -> RunDir:
             "snapshots/ and summary.json.")
     config = _read_yaml(cfg_path)
     scene = config.get("scene") or {}
+    report_section = _override_report(dict(config.get("report") or {}), list(overrides))
     try:
-        report = ReportConfig.model_validate(config.get("report") or {})
+        report = ReportConfig.model_validate(report_section)
     except ValidationError as exc:
         msg = "; ".join(f"report.{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
         raise ReportError(f"The report section of {cfg_path} is invalid: {msg}.") from None
@@ -112,6 +117,17 @@ def open_run_dir(path: str | Path) -> RunDir:
         gauge_specs=list(scene.get("gauges") or []), l0=float(l0) if l0 else None,
         gauge_t=gauge_t, gauge_h=gauge_h, snapshots=snaps, status=status, notes=notes,
     )
+
+
+def _override_report(section: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    for item in overrides:
+        if not item.split("=", 1)[0].strip().startswith("report."):
+            raise ReportError(f"--set '{item}': a report can change only keys of its report section "
+                              "(report.arrival_tolerance_s=0.2, report.profile_times=[1, 2]); the run is what it was.")
+    try:
+        return apply_overrides({"report": section}, overrides)["report"]
+    except ConfigError as exc:
+        raise ReportError(str(exc)) from None
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
@@ -213,6 +229,9 @@ def _read_status(path: Path, config: dict, gauge_t, snaps) -> RunStatus:
         note = f"status '{status}', simulated to t = {_fmt(t_reached)} s of end_time {_fmt(end)} s."
     else:
         note = f"status '{status}', simulated to t = {_fmt(t_reached)} s."
+    removed = summary.get("removed_particles") or 0
+    if removed:
+        note += f" {int(removed)} fluid particle(s) left through an open domain boundary and were removed."
     return RunStatus(status, t_reached, end, partial, note)
 
 

@@ -97,3 +97,16 @@ def test_report_config_defaults_and_strictness():
         ReportConfig(speed_map={"region": [[1.0, 0.0], [0.0, 1.0]]})
     with pytest.raises(ValueError):
         ReportConfig(centreline=[[0.0, 0.0]])
+
+
+def test_removed_particles_are_reported(run2d):
+    import json
+    summary = run2d / "summary.json"
+    data = json.loads(summary.read_text())
+    logs = []
+    make_report(run2d, log=logs.append)
+    assert not any("open domain boundary" in m for m in logs)
+    summary.write_text(json.dumps({**data, "removed_particles": 3}))
+    logs = []
+    make_report(run2d, log=logs.append)
+    assert any("3 fluid particle(s) left through an open domain boundary" in m for m in logs)

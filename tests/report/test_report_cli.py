@@ -46,3 +46,29 @@ def test_stopped_run_succeeds_and_says_partial(run2d_stopped, tmp_path, capsys):
     assert _run(["report", str(run2d_stopped), "--out", str(tmp_path / "r")]) == 0
     assert "PARTIAL" in capsys.readouterr().out
     assert (tmp_path / "r" / "metrics.md").is_file()
+
+
+def test_set_changes_the_report_section_only(run2d, tmp_path, capsys):
+    """P1 of the synthetic run arrives 0.2 s late: ok at the default 0.3 s, not at 0.1 s;
+    the run's own config.resolved.yaml is left as it was."""
+    import csv
+
+    before = (run2d / "config.resolved.yaml").read_text()
+    for tol, ok in (("0.3", "True"), ("0.1", "False")):
+        out = tmp_path / f"r{tol}"
+        assert _run(["report", str(run2d), "--out", str(out), "-q", "--set", f"report.arrival_tolerance_s={tol}"]) == 0
+        with open(out / "metrics.csv") as fh:
+            rows = {r["gauge"]: r for r in csv.DictReader(fh)}
+        assert rows["P1"]["arrival_ok"] == ok
+    assert (run2d / "config.resolved.yaml").read_text() == before
+
+
+def test_set_outside_the_report_section_is_refused(run2d, capsys):
+    assert _run(["report", str(run2d), "--set", "numerics.l0=0.01"]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "numerics.l0=0.01" in err and "report section" in err
+    assert _run(["report", str(run2d), "--set", "report.arrival_tolerance_s=-1"]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "report.arrival_tolerance_s" in err

@@ -111,3 +111,38 @@ def test_capped_solve_reports_not_converged(name):
     true = _true_residual(A, res.x, b)
     assert true > 1e-10
     assert res.residual == pytest.approx(true, rel=1e-6)
+
+
+def convection_diffusion(n: int, peclet: float) -> sp.csr_matrix:
+    """Upwinded 1D-in-x convection plus 2D diffusion on an n x n grid: non-symmetric,
+    diagonally dominant (the kind of matrix numerics.laplacian: corrected assembles)."""
+    T = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
+    C = sp.diags([-np.ones(n - 1), np.ones(n)], [-1, 0]) * peclet
+    I = sp.identity(n)
+    return (sp.kron(I, T + C) + sp.kron(T, I)).tocsr()
+
+
+NON_SYMMETRIC = [n for n in SOLVERS if not getattr(REGISTRIES["solver"].get(n), "requires_symmetric", False)]
+
+
+@pytest.mark.parametrize("name", NON_SYMMETRIC)
+def test_non_symmetric_matches_spsolve(name):
+    A = convection_diffusion(24, 3.0)
+    assert abs(A - A.T).max() > 1.0
+    b = np.random.default_rng(4).standard_normal(A.shape[0])
+    exact = spla.spsolve(A.tocsc(), b)
+    res = _solver(name, rtol=1e-10)(A, b, np.zeros_like(b))
+    assert res.converged
+    assert np.linalg.norm(res.x - exact) / np.linalg.norm(exact) < 1e-6
+    assert res.residual == pytest.approx(_true_residual(A, res.x, b), rel=1e-6, abs=1e-14)
+
+
+def test_numba_bicgstab_follows_scipy_iteration():
+    """pbicgstab is scipy's Jacobi-BiCGSTAB compiled: the same number of iterations to
+    the same tolerance (within one, for round-off in the parallel reductions)."""
+    A = convection_diffusion(30, 1.5)
+    b = np.random.default_rng(8).standard_normal(A.shape[0])
+    ours = _solver("pbicgstab", rtol=1e-8)(A, b, np.zeros_like(b))
+    theirs = _solver("bicgstab", rtol=1e-8, preconditioner="jacobi")(A, b, np.zeros_like(b))
+    assert ours.converged and theirs.converged
+    assert abs(ours.iterations - theirs.iterations) <= 1

@@ -10,33 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
-from pydantic import Field
 
-from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams
+from mpsframe.stages.base import BuildContext, SolveResult, Stage
 from mpsframe.stages.registry import register
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, dot, matvec, matvec_dot
 from mpsframe.stages.solver.scipy_krylov import relative_residual
-
-
-class PCGParams(StageParams):
-    rtol: float = Field(1e-8, gt=0, lt=1, description="relative residual |b - A x| / |b| to reach (1)")
-    maxiter: int = Field(2000, gt=0, description="iteration cap")
-
-
-@njit(cache=True, parallel=True)
-def _matvec(indptr, indices, data, x, out):
-    for i in prange(out.shape[0]):
-        s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * x[indices[k]]
-        out[i] = s
-
-
-@njit(cache=True, parallel=True)
-def _dot(a, b):
-    s = 0.0
-    for i in prange(a.shape[0]):
-        s += a[i] * b[i]
-    return s
 
 
 @njit(cache=True, parallel=True)
@@ -74,7 +52,7 @@ def _new_direction(p, z, beta):
 def pcg_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     """Solve A x = b (A symmetric positive definite, CSR); returns (x, iterations, converged)."""
     n = b.shape[0]
-    bnorm = np.sqrt(_dot(b, b))
+    bnorm = np.sqrt(dot(b, b))
     if bnorm == 0.0:  # the solution is x = 0 (as scipy returns)
         return np.zeros(n), 0, True
     x = x0.copy()
@@ -82,15 +60,14 @@ def pcg_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     r = np.empty(n)
     z = np.empty(n)
     q = np.empty(n)
-    _matvec(indptr, indices, data, x, q)
+    matvec(indptr, indices, data, x, q)
     rz = _residual_and_precondition(b, q, inv_diag, r, z)
     target = rtol * bnorm
-    if np.sqrt(_dot(r, r)) <= target:
+    if np.sqrt(dot(r, r)) <= target:
         return x, 0, True
     p = z.copy()
     for it in range(1, maxiter + 1):
-        _matvec(indptr, indices, data, p, q)
-        pq = _dot(p, q)
+        pq = matvec_dot(indptr, indices, data, p, q, p)
         if pq <= 0.0:  # not positive definite along p: stop, reported as not converged
             return x, it, False
         alpha = rz / pq
@@ -106,7 +83,7 @@ def pcg_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
 class NumbaPCG(Stage):
     kind = "solver"
     name = "pcg"
-    Params = PCGParams
+    Params = NumbaKrylovParams
     requires_symmetric = True
 
     def build(self, ctx: BuildContext):

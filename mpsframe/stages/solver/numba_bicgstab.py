@@ -1,0 +1,135 @@
+"""Jacobi-preconditioned BiCGSTAB compiled with numba, on every core.
+
+The same iteration as scipy's ``bicgstab`` with ``preconditioner: jacobi`` (right
+preconditioning, converged on the true residual |b - A x| / |b|), for the
+non-symmetric PPE of ``numerics.laplacian: corrected``.  scipy runs each of the two
+sparse products per iteration on one core with Python between the vector updates;
+here the products and the fused updates run in parallel loops.
+Usage: ``solver: {type: pbicgstab, rtol: 1.0e-8, maxiter: 2000}``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mpsframe.stages.base import BuildContext, SolveResult, Stage
+from mpsframe.stages.registry import register
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, dot, matvec, matvec_dot, matvec_dots
+from mpsframe.stages.solver.scipy_krylov import relative_residual
+
+
+@njit(cache=True, parallel=True)
+def _new_search_direction(p, r, v, beta, omega, inv_diag, phat):
+    """p = r + beta (p - omega v), phat = D^-1 p."""
+    for i in prange(p.shape[0]):
+        p[i] = r[i] + beta * (p[i] - omega * v[i])
+        phat[i] = inv_diag[i] * p[i]
+
+
+@njit(cache=True, parallel=True)
+def _half_step(r, v, alpha, inv_diag, s, shat):
+    """s = r - alpha v, shat = D^-1 s; returns s . s."""
+    ss = 0.0
+    for i in prange(r.shape[0]):
+        s[i] = r[i] - alpha * v[i]
+        shat[i] = inv_diag[i] * s[i]
+        ss += s[i] * s[i]
+    return ss
+
+
+@njit(cache=True, parallel=True)
+def _full_step(x, r, s, t, phat, shat, alpha, omega, r_shadow):
+    """x += alpha phat + omega shat, r = s - omega t; returns (r . r, r_shadow . r)."""
+    rr = 0.0
+    rho = 0.0
+    for i in prange(x.shape[0]):
+        x[i] += alpha * phat[i] + omega * shat[i]
+        r[i] = s[i] - omega * t[i]
+        rr += r[i] * r[i]
+        rho += r_shadow[i] * r[i]
+    return rr, rho
+
+
+@njit(cache=True, parallel=True)
+def _add_scaled(x, alpha, y):
+    for i in prange(x.shape[0]):
+        x[i] += alpha * y[i]
+
+
+@njit(cache=True)
+def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
+    """Solve A x = b (A square CSR, non-zero diagonal); returns (x, iterations, converged).
+
+    A breakdown (rho or omega reaching zero before convergence) returns converged=False."""
+    n = b.shape[0]
+    bnorm = np.sqrt(dot(b, b))
+    if bnorm == 0.0:  # the solution is x = 0 (as scipy returns)
+        return np.zeros(n), 0, True
+    target = rtol * bnorm
+    x = x0.copy()
+    inv_diag = 1.0 / diag
+    r = np.empty(n)
+    matvec(indptr, indices, data, x, r)
+    for i in range(n):
+        r[i] = b[i] - r[i]
+    if np.sqrt(dot(r, r)) <= target:
+        return x, 0, True
+    r_shadow = r.copy()
+    rho = dot(r_shadow, r)
+    p = np.zeros(n)
+    v = np.zeros(n)
+    phat = np.empty(n)
+    s = np.empty(n)
+    shat = np.empty(n)
+    t = np.empty(n)
+    rho_prev = 1.0
+    alpha = 1.0
+    omega = 1.0
+    for it in range(1, maxiter + 1):
+        if rho == 0.0:
+            return x, it, False
+        beta = (rho / rho_prev) * (alpha / omega)
+        _new_search_direction(p, r, v, beta, omega, inv_diag, phat)
+        sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
+        if sv == 0.0:
+            return x, it, False
+        alpha = rho / sv
+        ss = _half_step(r, v, alpha, inv_diag, s, shat)
+        if np.sqrt(ss) <= target:
+            _add_scaled(x, alpha, phat)
+            return x, it, True
+        ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
+        if tt == 0.0:
+            return x, it, False
+        omega = ts / tt
+        rho_prev = rho
+        rr, rho = _full_step(x, r, s, t, phat, shat, alpha, omega, r_shadow)
+        if np.sqrt(rr) <= target:
+            return x, it, True
+        if omega == 0.0:
+            return x, it, False
+    return x, maxiter, False
+
+
+@register
+class NumbaBiCGSTAB(Stage):
+    kind = "solver"
+    name = "pbicgstab"
+    Params = NumbaKrylovParams
+
+    def build(self, ctx: BuildContext):
+        p = self.params
+
+        def solve(A, b, x0):
+            if b.size == 0:
+                return SolveResult(b.copy(), 0, 0.0, True)
+            A = A.tocsr()
+            x, iterations, converged = pbicgstab_jacobi(
+                A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
+                np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter,
+            )
+            # the recursive residual can drift from the true one; report and judge the true one
+            residual = relative_residual(A, x, b)
+            return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * p.rtol)
+
+        return solve

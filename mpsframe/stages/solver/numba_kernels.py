@@ -1,0 +1,68 @@
+"""Parallel sparse and vector kernels shared by the numba Krylov solvers (pcg, pbicgstab).
+
+Each parallel loop wakes the worker threads once, which on a PPE of 30k rows costs
+about as much as a vector update, so the products return the dot products the
+iterations need next from the same pass.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+from pydantic import Field
+
+from mpsframe.stages.base import StageParams
+
+
+class NumbaKrylovParams(StageParams):
+    rtol: float = Field(1e-8, gt=0, lt=1, description="relative residual |b - A x| / |b| to reach (1)")
+    maxiter: int = Field(2000, gt=0, description="iteration cap")
+
+
+@njit(inline="always")
+def row_dot(indptr, indices, data, x, i):
+    """(A x)_i of a CSR matrix.  Column indices are read as unsigned (they are below the
+    row count, < 2**32), which drops numba's negative-index wraparound test from the
+    inner loop: 0.79 -> 0.50 ms on one core for Case A's 377k non-zeros (scipy: 0.39)."""
+    s = 0.0
+    for k in range(np.intp(indptr[i]), np.intp(indptr[i + 1])):
+        s += data[k] * x[np.uint32(indices[k])]
+    return s
+
+
+@njit(cache=True, parallel=True)
+def matvec(indptr, indices, data, x, out):
+    """out = A x."""
+    for i in prange(out.shape[0]):
+        out[i] = row_dot(indptr, indices, data, x, i)
+
+
+@njit(cache=True, parallel=True)
+def matvec_dot(indptr, indices, data, x, out, w):
+    """out = A x; returns w . out."""
+    wo = 0.0
+    for i in prange(out.shape[0]):
+        s = row_dot(indptr, indices, data, x, i)
+        out[i] = s
+        wo += w[i] * s
+    return wo
+
+
+@njit(cache=True, parallel=True)
+def matvec_dots(indptr, indices, data, x, out, w):
+    """out = A x; returns (out . w, out . out)."""
+    ow = 0.0
+    oo = 0.0
+    for i in prange(out.shape[0]):
+        s = row_dot(indptr, indices, data, x, i)
+        out[i] = s
+        ow += s * w[i]
+        oo += s * s
+    return ow, oo
+
+
+@njit(cache=True, parallel=True)
+def dot(a, b):
+    s = 0.0
+    for i in prange(a.shape[0]):
+        s += a[i] * b[i]
+    return s
