@@ -11,10 +11,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mpsframe.stages.base import BuildContext, SolveResult, Stage
+from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
-from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, dot, matvec, matvec_dot
-from mpsframe.stages.solver.scipy_krylov import relative_residual
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, krylov_solve_function, dot, matvec, matvec_dot
 
 
 @njit(cache=True, parallel=True)
@@ -87,18 +86,4 @@ class NumbaPCG(Stage):
     requires_symmetric = True
 
     def build(self, ctx: BuildContext):
-        p = self.params
-
-        def solve(A, b, x0):
-            if b.size == 0:
-                return SolveResult(b.copy(), 0, 0.0, True)
-            A = A.tocsr()
-            x, iterations, converged = pcg_jacobi(
-                A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
-                np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter,
-            )
-            # the recursive residual can drift from the true one; report and judge the true one
-            residual = relative_residual(A, x, b)
-            return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * p.rtol)
-
-        return solve
+        return krylov_solve_function(pcg_jacobi, self.params)

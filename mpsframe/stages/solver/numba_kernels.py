@@ -10,7 +10,8 @@ import numpy as np
 from numba import njit, prange
 from pydantic import Field
 
-from mpsframe.stages.base import StageParams
+from mpsframe.stages.base import SolveResult, StageParams
+from mpsframe.stages.solver.scipy_krylov import relative_residual
 
 
 class NumbaKrylovParams(StageParams):
@@ -66,3 +67,22 @@ def dot(a, b):
     for i in prange(a.shape[0]):
         s += a[i] * b[i]
     return s
+
+
+def krylov_solve_function(kernel, params: NumbaKrylovParams):
+    """The stage's ``solve(A, b, x0) -> SolveResult`` around a compiled
+    ``kernel(indptr, indices, data, diag, b, x0, rtol, maxiter) -> (x, iterations, converged)``."""
+
+    def solve(A, b, x0):
+        if b.size == 0:
+            return SolveResult(b.copy(), 0, 0.0, True)
+        A = A.tocsr()
+        x, iterations, converged = kernel(
+            A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
+            np.ascontiguousarray(x0, dtype=np.float64), params.rtol, params.maxiter,
+        )
+        # the recursive residual can drift from the true one; report and judge the true one
+        residual = relative_residual(A, x, b)
+        return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * params.rtol)
+
+    return solve
