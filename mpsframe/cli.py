@@ -111,8 +111,9 @@ def cmd_resume(args) -> int:
     stop = StopRequest()
     with handle_signals(stop):
         out = Path(args.run_dir)
-        point = load_resume_point(out)
-        overrides = [f"run.end_time={args.end_time!r}"] if args.end_time is not None else []
+        point = load_resume_point(out, tuple(args.overrides))
+        overrides = list(args.overrides)
+        overrides += [f"run.end_time={args.end_time!r}"] if args.end_time is not None else []
         # a step cap of the stopped run (--max-steps) is what stopped it: it does not carry over
         overrides.append(f"run.max_steps={point.step + args.max_steps if args.max_steps else 'null'}")
         res = resolve_file(out / rundir.CONFIG_FILE, overrides)
@@ -216,6 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "summary.json lists the segments.")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--end-time", type=float, metavar="T", help="run to T s instead of the config's run.end_time")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="change a stage, physics or run key from here on (repeatable; recorded in the "
+                        "summary's segment; a failed run continues only with a change)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (status lines every ~10 s instead)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N",
                    help="stop after N more steps (the stopped run's own step cap does not carry over)")

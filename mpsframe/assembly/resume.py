@@ -5,8 +5,9 @@ A run that was stopped (Ctrl-C, SIGTERM, ``max_steps``, a session ending) left
 ``summary.json`` and ``config.resolved.yaml``.  That is the whole state the next step
 reads: neighbours, number densities, the free surface and the PPE are recomputed
 from x and v each step, and p is only the solver's first guess.  The walls are
-rebuilt from the config and checked against the saved ones, so a config edited in
-between is refused instead of silently continued.  The continued run appends to the
+rebuilt from the config and checked against the saved ones, so a change of geometry is
+refused instead of silently continued; ``--set`` may change stages, physics and run
+keys, and each segment of the summary lists the changes it ran with.  The continued run appends to the
 same gauge series and snapshot index, so the run directory reads as one record.
 """
 from __future__ import annotations
@@ -35,10 +36,14 @@ class ResumePoint:
     step: int
     arrays: dict[str, np.ndarray]  # x, v, p, type (as saved)
     previous: dict[str, Any]  # the summary.json of the stopped run
+    changes: tuple[str, ...] = ()  # --set overrides this segment runs with (recorded in its summary)
 
 
-def load_resume_point(run_dir: Path) -> ResumePoint:
-    """Read final_state.npz and summary.json; ResumeError names the missing piece."""
+def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoint:
+    """Read final_state.npz and summary.json; ResumeError names the missing piece.
+
+    A failed run is continued only with ``changes`` (``--set``), e.g. a particle that left
+    the domain and ``scene.domain.remove_outside=true``: unchanged, it would fail again."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise ResumeError(f"cannot resume {run_dir}: no such run directory.")
@@ -54,10 +59,11 @@ def load_resume_point(run_dir: Path) -> ResumePoint:
     except (ValueError, KeyError, OSError) as exc:
         raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE} or {rundir.SUMMARY_FILE} "
                           f"is unreadable ({exc}).") from None
-    if previous.get("status") == "failed":
-        raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); a failed "
-                          "state would fail again. Start it anew with 'mpsframe run'.")
-    return ResumePoint(run_dir, t, step, arrays, previous)
+    if previous.get("status") == "failed" and not changes:
+        raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); unchanged, "
+                          "its state would fail again. Continue it with a change (--set KEY=VALUE, e.g. "
+                          "scene.domain.remove_outside=true) or start it anew with 'mpsframe run'.")
+    return ResumePoint(run_dir, t, step, arrays, previous, tuple(changes))
 
 
 def restore(sim: Simulation, point: ResumePoint) -> None:
@@ -73,7 +79,8 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
         raise ResumeError(
             f"cannot resume {point.run_dir}: the walls its config builds ({int(built_walls.sum())} particles) "
             f"are not the walls of its saved state ({int(saved_walls.sum())}); was config.resolved.yaml "
-            "edited? Only run.end_time may change on resume (--end-time).")
+            "edited, or did --set change the geometry or l0? A resumed run may change its stages, physics and "
+            "run keys, not what builds its particles.")
     n, dim = saved_type.shape[0], st.dim
     arrays = {}
     for name, built in st.arrays.items():

@@ -318,6 +318,7 @@ class _Clock:
     loop_end: float | None = None
     steps_before: int = 0  # steps of the earlier segments of a resumed run
     previous: dict[str, Any] | None = None  # the summary those segments left
+    changes: tuple[str, ...] = ()  # --set overrides of this resumed segment
 
 
 def make_summary(status: str, message: str, res: Resolved, sim: Simulation | None, clock: _Clock,
@@ -338,6 +339,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
     segment = {"t_from": clock.previous["t_reached"] if clock.previous else cfg.run.start_time,
                "t_to": sim.t if sim else None, "steps": steps - clock.steps_before, "wall_time_s": wall,
                "steps_per_s": rate, "status": status}
+    if clock.changes:
+        segment["changes"] = list(clock.changes)
     earlier = list(earlier_segments(clock.previous)) if clock.previous else []
     n = sim.state.n if sim else 0
     counts = sim.particles.counts() if sim else {}
@@ -409,7 +412,7 @@ def run_simulation(
     """
     clock = _Clock(time.perf_counter(), process_age_s() if startup_from_process_start else None)
     if resume is not None:
-        clock.steps_before, clock.previous = resume.step, resume.previous
+        clock.steps_before, clock.previous, clock.changes = resume.step, resume.previous, resume.changes
     stream = stream or sys.stderr
     run_dir = Path(run_dir)
     cfg = res.config

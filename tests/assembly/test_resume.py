@@ -126,3 +126,24 @@ def test_cli_resume_and_its_refusals(mps, collapse, tmp_path):
     r = mps.run_cli("resume", out)
     assert r.returncode == 2
     assert rundir.FINAL_STATE_FILE in mps.assert_one_paragraph_error(r.stderr)
+
+
+def test_a_failed_run_continues_only_with_a_change(mps, tmp_path):
+    """A block thrown upwards leaves the 1 m high domain and fails the run; unchanged it
+    cannot be resumed, with scene.domain.remove_outside=true it can, and the segment
+    records the change."""
+    scene = mps.write_scene(tmp_path / "thrown.yaml", mps.tiny_scene_dict(
+        scene={"fluid": [{"min": [0.15, 0.8], "max": [0.35, 0.95], "velocity": [0.0, 3.0]}]},
+        run={"end_time": 0.05}))
+    out = tmp_path / "run"
+    failed = _run(scene, out)
+    assert failed["status"] == "failed" and "left the domain" in failed["message"]
+    with pytest.raises(ResumeError, match="remove_outside"):
+        load_resume_point(out)
+    change = "scene.domain.remove_outside=true"
+    r = mps.run_cli("resume", out, "--set", change, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((out / rundir.SUMMARY_FILE).read_text())
+    assert summary["status"] == "completed" and summary["removed_particles"] > 0
+    assert [s.get("changes") for s in summary["segments"]] == [None, [change]]
+    assert "remove_outside: true" in (out / rundir.CONFIG_FILE).read_text()
