@@ -19,6 +19,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 
+LINGER_S = 10.0
+
+
 def msg_class(name):
     pkg, sub, typ = name.split("/")
     return getattr(importlib.import_module(f"{pkg}.{sub}"), typ)
@@ -51,6 +54,12 @@ def main():
     timed_out = any(got.get(t, 0) < c for t, c in want.items())
     with open(out, "wb") as fh:
         pickle.dump({"messages": messages, "timed_out": timed_out}, fh)
+    # Tear down only after the publishing process has gone (up to LINGER_S): when both
+    # participants were destroyed at the same moment, Fast DDS's participant deletion
+    # (rclpy destroy_node) hung now and then (1 in 12 runs of test_replay.py).
+    end = time.monotonic() + LINGER_S
+    while time.monotonic() < end and any(node.count_publishers(t) > 0 for t, _, _ in specs):
+        ex.spin_once(timeout_sec=0.05)
     del subs
     ex.shutdown()
     node.destroy_node()
