@@ -71,10 +71,10 @@ def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     matvec(indptr, indices, data, x, r)
     for i in range(n):
         r[i] = b[i] - r[i]
-    if np.sqrt(dot(r, r)) <= target:
+    rho = dot(r, r)  # = r_shadow . r, as the shadow residual starts as r
+    if np.sqrt(rho) <= target:
         return x, 0, True
     r_shadow = r.copy()
-    rho = dot(r_shadow, r)
     p = np.zeros(n)
     v = np.zeros(n)
     phat = np.empty(n)
