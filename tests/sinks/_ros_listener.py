@@ -56,7 +56,7 @@ def main():
         pickle.dump({"messages": messages, "timed_out": timed_out}, fh)
     # Tear down only after the publishing process has gone (up to LINGER_S): when both
     # participants were destroyed at the same moment, Fast DDS's participant deletion
-    # (rclpy destroy_node) hung now and then (1 in 12 runs of test_replay.py).
+    # (rclpy destroy_node) hung now and then (2 in about 50 runs of test_replay.py).
     end = time.monotonic() + LINGER_S
     while time.monotonic() < end and any(node.count_publishers(t) > 0 for t, _, _ in specs):
         ex.spin_once(timeout_sec=0.05)
