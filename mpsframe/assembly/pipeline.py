@@ -21,7 +21,7 @@ from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
-from mpsframe.core.neighbours import build_neighbour_rows, restrict_neighbour_list
+from mpsframe.core.neighbours import build_neighbour_rows_two_radii
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
@@ -209,13 +209,11 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         skin = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0
         # rows for fluid particles only: no stage reads a wall particle's neighbours
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
-        start, index = build_neighbour_rows(st["x"], r_max + skin, st["type"] == 0)
+        two = r_near < 0.9 * r_max  # in 3D the Laplacian's radius holds 3x the pairs
+        start, index, near_start, near_index = build_neighbour_rows_two_radii(
+            st["x"], r_max + skin, r_near + skin if two else 0.0, st["type"] == 0)
         sim.nbrs = NeighbourList(start, index, r_max + skin)
-        if r_near < 0.9 * r_max:  # in 3D the Laplacian's radius holds 3x the pairs
-            start, index = restrict_neighbour_list(st["x"], start, index, r_near + skin)
-            sim.near = NeighbourList(start, index, r_near + skin)
-        else:
-            sim.near = sim.nbrs
+        sim.near = NeighbourList(near_start, near_index, r_near + skin) if two else sim.nbrs
 
     phases.append(Phase("neighbours", neighbours, ("x",)))
 

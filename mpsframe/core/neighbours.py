@@ -69,8 +69,9 @@ def _axis_gap(coord, k, origin_d, cell):
 
 
 @njit(cache=True)
-def _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, out, write_from):
-    """Count the neighbours of sorted particle p (``write_from < 0``) or write them."""
+def _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, out, write_from, out_near, write_near):
+    """Count the neighbours of sorted particle p within the radius and within the near
+    radius (``write_from < 0``), or write them; returns (count, near count)."""
     span = CELLS_PER_RADIUS
     px = xs[p, 0]
     py = xs[p, 1]
@@ -81,6 +82,7 @@ def _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, out, write_fr
     x_lo = max(cx - span, 0)
     x_hi = min(cx + span, ncell[0] - 1)
     found = 0
+    found_near = 0
     for kz in range(max(cz - span, 0), min(cz + span, ncell[2] - 1) + 1):
         gz = _axis_gap(pz, kz, origin[2], cell) if ncell[2] > 1 else 0.0
         for ky in range(max(cy - span, 0), min(cy + span, ncell[1] - 1) + 1):
@@ -94,11 +96,16 @@ def _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, out, write_fr
                 dx = xs[q, 0] - px
                 dy = xs[q, 1] - py
                 dz = xs[q, 2] - pz
-                if dx * dx + dy * dy + dz * dz < radius2:
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 < radius2:
                     if write_from >= 0:
                         out[write_from + found] = order[q]
                     found += 1
-    return found
+                    if r2 < near2:
+                        if write_from >= 0:
+                            out_near[write_near + found_near] = order[q]
+                        found_near += 1
+    return found, found_near
 
 
 @njit(cache=True)
@@ -107,13 +114,24 @@ def build_neighbour_list(x, radius):
     return build_neighbour_rows(x, radius, np.ones(x.shape[0], dtype=np.bool_))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def build_neighbour_rows(x, radius, wanted):
     """As :func:`build_neighbour_list`, but only the rows i with ``wanted[i]`` are filled
-    (the others are empty); j runs over all particles.
+    (the others are empty); j runs over all particles."""
+    start, index, _, _ = build_neighbour_rows_two_radii(x, radius, 0.0, wanted)
+    return start, index
 
-    The cell grid spans the particles' bounding box, so every pair within the radius
-    lies within ``CELLS_PER_RADIUS`` cells of each other along each axis.
+
+@njit(cache=True, parallel=True)
+def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
+    """The lists of :func:`build_neighbour_rows` at ``radius`` and at ``near_radius``
+    (m, not larger; 0 for none) from one search: ``(start, index, near_start,
+    near_index)``, each row of the near list in the order of the full one.
+
+    In 3D the list at 2.1 l0 holds a third of the pairs of the one at 3.1 l0 that the
+    Laplacian needs, and the stages that reach no farther read it instead.  The cell
+    grid spans the particles' bounding box, so every pair within the radius lies
+    within ``CELLS_PER_RADIUS`` cells of each other along each axis.
     """
     n = x.shape[0]
     dim = x.shape[1]
@@ -139,54 +157,23 @@ def build_neighbour_rows(x, radius, wanted):
         for d in range(dim):
             xs[p, d] = x[order[p], d]
     radius2 = radius * radius
+    near2 = near_radius * near_radius
     counts = np.zeros(n + 1, dtype=np.int64)
+    counts_near = np.zeros(n + 1, dtype=np.int64)
     no_out = np.empty(0, dtype=np.int32)
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        counts[order[p] + 1] = _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, no_out, -1)
+        c, c_near = _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, no_out, -1, no_out, -1)
+        counts[order[p] + 1] = c
+        counts_near[order[p] + 1] = c_near
     for i in range(n):
         counts[i + 1] += counts[i]
+        counts_near[i + 1] += counts_near[i]
     index = np.empty(counts[n], dtype=np.int32)
+    index_near = np.empty(counts_near[n], dtype=np.int32)
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        _visit(xs, order, p, radius2, origin, cell, ncell, cell_start, index, counts[order[p]])
-    return counts, index
-
-
-@njit(cache=True, inline="always")
-def _closer(x, i, j, radius2):
-    r2 = 0.0
-    for d in range(x.shape[1]):
-        dx = x[j, d] - x[i, d]
-        r2 += dx * dx
-    return r2 < radius2
-
-
-@njit(cache=True, parallel=True)
-def restrict_neighbour_list(x, start, index, radius):
-    """The pairs of a CSR list closer than ``radius`` (m), in the same order.
-
-    Filtering the list of the largest radius is much cheaper than a second search, and
-    in 3D a list at 2.1 l0 holds a third of the pairs of one at 3.1 l0.
-    """
-    n = start.shape[0] - 1
-    radius2 = radius * radius
-    counts = np.zeros(n + 1, dtype=np.int64)
-    for i in prange(n):
-        c = 0
-        for k in range(start[i], start[i + 1]):
-            if _closer(x, i, index[k], radius2):
-                c += 1
-        counts[i + 1] = c
-    for i in range(n):
-        counts[i + 1] += counts[i]
-    out = np.empty(counts[n], dtype=np.int32)
-    for i in prange(n):
-        c = counts[i]
-        for k in range(start[i], start[i + 1]):
-            if _closer(x, i, index[k], radius2):
-                out[c] = index[k]
-                c += 1
-    return counts, out
+        _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, index, counts[order[p]], index_near, counts_near[order[p]])
+    return counts, index, counts_near, index_near

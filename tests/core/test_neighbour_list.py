@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from mpsframe.core.neighbours import build_neighbour_list, build_neighbour_rows, restrict_neighbour_list
+from mpsframe.core.neighbours import build_neighbour_list, build_neighbour_rows, build_neighbour_rows_two_radii
 
 
 def _pairs_from_csr(start, index):
@@ -117,12 +117,18 @@ def test_wanted_rows_only(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-def test_restricted_list_is_the_search_at_the_smaller_radius(dim):
+def test_two_radii_give_the_searches_at_each_radius(dim):
     rng = np.random.default_rng(12)
     x = rng.uniform(0, 1, (900, dim))
     wanted = rng.uniform(size=900) < 0.5
-    start, index = build_neighbour_rows(x, 0.12, wanted)
-    s2, i2 = restrict_neighbour_list(x, start, index, 0.07)
+    start, index, s2, i2 = build_neighbour_rows_two_radii(x, 0.12, 0.07, wanted)
+    far_s, far_i = build_neighbour_rows(x, 0.12, wanted)
     ref_s, ref_i = build_neighbour_rows(x, 0.07, wanted)
+    assert np.array_equal(start, far_s) and np.array_equal(index, far_i)
     assert _pairs_from_csr(s2, i2) == _pairs_from_csr(ref_s, ref_i)
     assert i2.shape[0] < index.shape[0]
+    # each near row keeps the order of its full row
+    for i in np.flatnonzero(wanted):
+        row = index[start[i]:start[i + 1]].tolist()
+        near = i2[s2[i]:s2[i + 1]].tolist()
+        assert near == [j for j in row if j in set(near)]

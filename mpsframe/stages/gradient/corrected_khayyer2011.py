@@ -29,7 +29,6 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-import numpy as np
 from numba import njit, prange
 from numba.types import int64, void
 from pydantic import Field
@@ -49,27 +48,42 @@ class CorrectedParams(StageParams):
     min_determinant: float = Field(0.05, ge=0, description="use no correction where det of the normalised moment matrix is below this^(D/2) (1)")
 
 
+@njit(cache=True, inline="always")
+def _component(x, i, a):
+    """x[i, a], or 0 for an axis the scene does not have (D = 2 has no z)."""
+    return x[i, a] if a < x.shape[1] else 0.0
+
+
 @njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
 def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, mode, min_det, out):
+    # scalars, not small arrays: a heap allocation and a LAPACK call per particle
+    # cost more than the sums themselves
     re2 = re * re
     dim = x.shape[1]
+    gx = g[0]
+    gy = g[1]
+    gz = g[2] if dim == 3 else 0.0
     for i in prange(x.shape[0]):
         for d in range(dim):
             out[i, d] = 0.0
         if ptype[i] != FLUID:
             continue
         pref = lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt) if mode == 1 else p[i]
+        xi = x[i, 0]
+        yi = x[i, 1]
+        zi = _component(x, i, 2)
         # mode 2: dynamic pressure Pd = P - rho g.r (constant in a fluid at rest)
-        pd_i = p[i]
-        for a in range(dim):
-            pd_i -= rho * g[a] * x[i, a]
+        pd_i = p[i] - rho * (gx * xi + gy * yi + gz * zi)
         pd_min = pd_i
-        asym = np.zeros(3)
-        m = np.zeros((3, 3))
-        gsum = np.zeros(3)
+        ax = ay = az = 0.0  # sum r_ij W / r^2
+        sx = sy = sz = 0.0  # sum (P_j - Pref) r_ij W / r^2
+        mxx = mxy = mxz = myy = myz = mzz = 0.0  # sum r_ij (x) r_ij W / r^2 (symmetric)
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            r2 = distance2(x, i, j)
+            dx = x[j, 0] - xi
+            dy = x[j, 1] - yi
+            dz = _component(x, j, 2) - zi
+            r2 = dx * dx + dy * dy + dz * dz
             if r2 < re2 and r2 > 0.0:
                 pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
                 if ptype[j] != FLUID and pj <= 0.0:
@@ -77,48 +91,63 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
                 w = weight(math.sqrt(r2), re) / r2
                 c = (pj - pref) * w
                 if mode == 2:
-                    pd_j = pj
-                    for a in range(dim):
-                        pd_j -= rho * g[a] * x[j, a]
-                        asym[a] += (x[j, a] - x[i, a]) * w
+                    pd_j = pj - rho * (gx * x[j, 0] + gy * x[j, 1] + gz * _component(x, j, 2))
+                    ax += dx * w
+                    ay += dy * w
+                    az += dz * w
                     if pd_j < pd_min:
                         pd_min = pd_j
-                for a in range(dim):
-                    da = x[j, a] - x[i, a]
-                    gsum[a] += c * da
-                    for b in range(dim):
-                        m[a, b] += w * da * (x[j, b] - x[i, b])
-        for a in range(dim):
-            gsum[a] *= coef
-            for b in range(dim):
-                m[a, b] *= coef
+                sx += c * dx
+                sy += c * dy
+                sz += c * dz
+                mxx += w * dx * dx
+                mxy += w * dx * dy
+                mxz += w * dx * dz
+                myy += w * dy * dy
+                myz += w * dy * dz
+                mzz += w * dz * dz
+        sx *= coef
+        sy *= coef
+        sz *= coef
+        mxx *= coef
+        mxy *= coef
+        mxz *= coef
+        myy *= coef
+        myz *= coef
+        mzz *= coef
         if dim == 2:
-            det = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+            det = mxx * myy - mxy * mxy
             if det > min_det:
-                out[i, 0] = (m[1, 1] * gsum[0] - m[0, 1] * gsum[1]) / det
-                out[i, 1] = (-m[1, 0] * gsum[0] + m[0, 0] * gsum[1]) / det
+                out[i, 0] = (myy * sx - mxy * sy) / det
+                out[i, 1] = (-mxy * sx + mxx * sy) / det
             else:
-                out[i, 0] = gsum[0]
-                out[i, 1] = gsum[1]
+                out[i, 0] = sx
+                out[i, 1] = sy
         else:
-            det = (m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
-                   - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
-                   + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+            # inverse of the symmetric 3 x 3 moment matrix by cofactors
+            cxx = myy * mzz - myz * myz
+            cxy = mxz * myz - mxy * mzz
+            cxz = mxy * myz - mxz * myy
+            det = mxx * cxx + mxy * cxy + mxz * cxz
             if det > min_det:
-                inv = np.linalg.inv(m)
-                for a in range(3):
-                    s = 0.0
-                    for b in range(3):
-                        s += inv[a, b] * gsum[b]
-                    out[i, a] = s
+                cyy = mxx * mzz - mxz * mxz
+                cyz = mxy * mxz - mxx * myz
+                czz = mxx * myy - mxy * mxy
+                out[i, 0] = (cxx * sx + cxy * sy + cxz * sz) / det
+                out[i, 1] = (cxy * sx + cyy * sy + cyz * sz) / det
+                out[i, 2] = (cxz * sx + cyz * sy + czz * sz) / det
             else:
-                for a in range(3):
-                    out[i, a] = gsum[a]
+                out[i, 0] = sx
+                out[i, 1] = sy
+                out[i, 2] = sz
         if mode == 2:
             # Koshizuka's repulsion, driven by the dynamic pressure only: it still
             # separates clustering particles but a fluid at rest feels none of it
-            for a in range(dim):
-                out[i, a] += coef * (pd_i - pd_min) * asym[a]
+            rep = coef * (pd_i - pd_min)
+            out[i, 0] += rep * ax
+            out[i, 1] += rep * ay
+            if dim == 3:
+                out[i, 2] += rep * az
 
 
 @register
