@@ -141,10 +141,11 @@ def call_assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbrs, weight
     the floor of the diagonal) passed only where the function takes it."""
     import inspect
 
+    from mpsframe.core.kernels import kernel_id_of
     from mpsframe.core.ppe import assemble_ppe
 
     fn = getattr(assemble_ppe, "py_func", assemble_ppe)
-    args = [x, v, ptype, normal, row_of, particle_of_row, nbrs.start, nbrs.index, weight, float(re), float(coef),
+    args = [x, v, ptype, normal, row_of, particle_of_row, nbrs.start, nbrs.index, kernel_id_of(weight), weight, float(re), float(coef),
             float(diag_extra), source, float(rho), np.asarray(g, float), float(dt)]
     if "n0" in inspect.signature(fn).parameters:
         args.append(float(n0))
@@ -182,13 +183,13 @@ def reference_case(kernel: str, dim: int, gradients=None) -> dict[str, np.ndarra
     nb = neighbours(x, max_radius(ctx))
     out: dict[str, np.ndarray] = {"start": nb.start.copy(), "index": nb.index.copy()}
     out["n"] = np.zeros(n)
-    compute_number_density(x, nb.start, nb.index, ctx.kernel, ctx.re_n, out["n"])
+    compute_number_density(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, out["n"])
     out["lap"] = np.zeros_like(x)
-    compute_laplacian_vector(x, v, ptype, nb.start, nb.index, ctx.kernel, ctx.re_lap, 2 * dim / (ctx.n0_lap * ctx.lam), out["lap"])
+    compute_laplacian_vector(x, v, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, 2 * dim / (ctx.n0_lap * ctx.lam), out["lap"])
     out["div"] = np.zeros(n)
-    compute_divergence(x, v, ptype, nb.start, nb.index, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, out["div"])
+    compute_divergence(x, v, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, out["div"])
     out["asym"] = np.zeros_like(x)
-    compute_asymmetry(x, nb.start, nb.index, ctx.kernel, ctx.re_n, dim / ctx.n0, out["asym"])
+    compute_asymmetry(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, dim / ctx.n0, out["asym"])
     for name in names("gradient") if gradients is None else gradients:
         st = state_of(x, ptype=ptype, v=v, normal=normal, fields=["grad_p"])
         st["p"][:] = p

@@ -21,6 +21,7 @@ from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
+from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.neighbours import build_neighbour_rows_two_radii
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
@@ -101,6 +102,7 @@ def scene_context(res: Resolved, kernel=None) -> BuildContext:
     return dataclasses.replace(
         ctx,
         kernel=kernel,
+        kernel_id=kernel_id_of(kernel),
         n0=lattice_constants.number_density0(d, l0, ctx.re_n, kernel),
         n0_grad=lattice_constants.number_density0(d, l0, ctx.re_grad, kernel),
         n0_lap=lattice_constants.number_density0(d, l0, ctx.re_lap, kernel),
@@ -220,14 +222,14 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     if "n_k" in reads_all:
         phases.append(Phase(
             "number_density_k",
-            lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, weight, ctx.re_n, st["n_k"]),
+            lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, ctx.kernel_id, weight, ctx.re_n, st["n_k"]),
             ("x",), ("n_k",),
         ))
 
     if ctx.nu > 0:
         phases.append(Phase(
             "viscosity",  # nu lap(V), eq. (6) applied to V for eq. (8)
-            lambda dt: compute_laplacian_vector(st["x"], st["v"], st["type"], sim.nbrs.start, sim.nbrs.index, weight, ctx.re_lap, lap_coef, st["accel"]),
+            lambda dt: compute_laplacian_vector(st["x"], st["v"], st["type"], sim.nbrs.start, sim.nbrs.index, ctx.kernel_id, weight, ctx.re_lap, lap_coef, st["accel"]),
             ("x", "v"), ("accel",),
         ))
 
@@ -255,7 +257,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         phases.append(Phase("collision", lambda dt: collide(st, sim.near, dt), stages["collision"].fields_read(), stages["collision"].writes))
     phases.append(Phase(
         "number_density",  # n* at r*, eq. (5)
-        lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, weight, ctx.re_n, st["n"]),
+        lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, ctx.kernel_id, weight, ctx.re_n, st["n"]),
         ("x",), ("n",),
     ))
     phases.append(Phase("free_surface", lambda dt: detect(st, sim.near), stages["free_surface"].fields_read(), stages["free_surface"].writes))
@@ -271,13 +273,13 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         if num.laplacian == "corrected":
             indptr, indices, data, rhs = assemble_ppe_corrected(
                 st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
-                weight, ctx.re_lap, lap_coef, ctx.re_grad, dim / ctx.n0_grad, qc / (dt * dt), st["source"], ctx.rho,
+                ctx.kernel_id, weight, ctx.re_lap, lap_coef, ctx.re_grad, dim / ctx.n0_grad, qc / (dt * dt), st["source"], ctx.rho,
                 gravity, dt, ctx.n0_lap,
             )
         else:
             indptr, indices, data, rhs = assemble_ppe(
                 st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
-                weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
+                ctx.kernel_id, weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
             )
         system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
         system["b"] = rhs

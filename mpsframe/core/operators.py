@@ -14,7 +14,8 @@ from numba import njit, prange
 from numba.types import void
 
 from mpsframe.core.fields import FLUID
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
+from mpsframe.core.kernels import kernel_weight
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
 
 @njit(cache=True, inline="always")
@@ -26,8 +27,8 @@ def distance2(x, i, j):
     return s
 
 
-@njit(void(F2, I64, I32, WEIGHT, F8, F1), cache=True, parallel=True)
-def compute_number_density(x, nbr_start, nbr_index, weight, re, out):
+@njit(void(F2, I64, I32, KIND, WEIGHT, F8, F1), cache=True, parallel=True)
+def compute_number_density(x, nbr_start, nbr_index, kind, weight, re, out):
     """n_i = sum_j W(|r_j - r_i|) over all neighbours — SPEC eq. (5)."""
     re2 = re * re
     for i in prange(x.shape[0]):
@@ -36,12 +37,12 @@ def compute_number_density(x, nbr_start, nbr_index, weight, re, out):
             j = nbr_index[k]
             r2 = distance2(x, i, j)
             if r2 < re2:
-                s += weight(math.sqrt(r2), re)
+                s += kernel_weight(kind, weight, math.sqrt(r2), re)
         out[i] = s
 
 
-@njit(void(F2, F2, I1, I64, I32, WEIGHT, F8, F8, F2), cache=True, parallel=True)
-def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out):
+@njit(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
+def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, kind, weight, re, coef, out):
     """<lap u>_i = coef * sum_j (u_j - u_i) W, coef = 2D/(n0 lambda) — SPEC eq. (6).
 
     Evaluated for fluid particles; walls and dummies carry their own (zero) velocity,
@@ -58,15 +59,15 @@ def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, weight, re, coef
             j = nbr_index[k]
             r2 = distance2(x, i, j)
             if r2 < re2:
-                w = weight(math.sqrt(r2), re)
+                w = kernel_weight(kind, weight, math.sqrt(r2), re)
                 for d in range(dim):
                     out[i, d] += (u[j, d] - u[i, d]) * w
         for d in range(dim):
             out[i, d] *= coef
 
 
-@njit(void(F2, F2, I1, I64, I32, WEIGHT, F8, F8, F1), cache=True, parallel=True)
-def compute_divergence(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out):
+@njit(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F1), cache=True, parallel=True)
+def compute_divergence(x, u, ptype, nbr_start, nbr_index, kind, weight, re, coef, out):
     """<div u>_i = coef * sum_j (u_j - u_i).(r_j - r_i)/|r_ij|^2 W, coef = D/n0.
 
     The gradient-type divergence model used in the mixed PPE source, SPEC eq. (13),
@@ -84,7 +85,7 @@ def compute_divergence(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out)
                     continue
                 r2 = distance2(x, i, j)
                 if r2 < re2 and r2 > 0.0:
-                    w = weight(math.sqrt(r2), re)
+                    w = kernel_weight(kind, weight, math.sqrt(r2), re)
                     dot = 0.0
                     for d in range(dim):
                         dot += (u[j, d] - u[i, d]) * (x[j, d] - x[i, d])
@@ -92,8 +93,8 @@ def compute_divergence(x, u, ptype, nbr_start, nbr_index, weight, re, coef, out)
         out[i] = coef * s
 
 
-@njit(void(F2, I64, I32, WEIGHT, F8, F8, F2), cache=True, parallel=True)
-def compute_asymmetry(x, nbr_start, nbr_index, weight, re, coef, out):
+@njit(void(F2, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
+def compute_asymmetry(x, nbr_start, nbr_index, kind, weight, re, coef, out):
     """F_i = coef * sum_j (r_i - r_j)/|r_ij| W, coef = D/n0 — SPEC eq. (15).
 
     All neighbours count (a missing neighbour is what makes F large at a surface).
@@ -108,7 +109,7 @@ def compute_asymmetry(x, nbr_start, nbr_index, weight, re, coef, out):
             r2 = distance2(x, i, j)
             if r2 < re2 and r2 > 0.0:
                 r = math.sqrt(r2)
-                w = weight(r, re) / r
+                w = kernel_weight(kind, weight, r, re) / r
                 for d in range(dim):
                     out[i, d] += (x[i, d] - x[j, d]) * w
         for d in range(dim):

@@ -26,7 +26,8 @@ from numba.types import Tuple
 from mpsframe.core.boundary import wall_pressure_offset
 from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
+from mpsframe.core.kernels import kernel_weight
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
 
 @njit(cache=True)
@@ -84,8 +85,8 @@ def add_coupling(x, v, ptype, normal, row_of, i, j, w, diag, b, pos, indices, da
     return diag, b, pos
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
-def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef, diag_extra, source, rho, g, dt, n0):
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, kind, weight, re, coef, diag_extra, source, rho, g, dt, n0):
     """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
     rows = particle_of_row.shape[0]
     re2 = re * re
@@ -100,7 +101,7 @@ def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_in
             r2 = distance2(x, i, j)
             if r2 >= re2:
                 continue
-            w = coef * weight(math.sqrt(r2), re)
+            w = coef * kernel_weight(kind, weight, math.sqrt(r2), re)
             diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, w, diag, b, pos, indices, data, rho, g, dt)
         floor = 0.25 * coef * n0
         if diag < floor:
@@ -137,8 +138,8 @@ def gather_pressure(p, particle_of_row, out):
         out[r] = p[particle_of_row[r]]
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
-def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, weight, re, coef,
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, kind, weight, re, coef,
                            re_grad, coef_grad, diag_extra, source, rho, g, dt, n0):
     """PPE with a first-order-consistent Laplacian: the weights of eq. (6) minus their
     first moment times the corrected gradient (Khayyer & Gotoh 2011 corrective matrix),
@@ -171,13 +172,13 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
             if r2 <= 0.0:
                 continue
             if r2 < re2:
-                w = weight(math.sqrt(r2), re)
+                w = kernel_weight(kind, weight, math.sqrt(r2), re)
                 if ptype[j] == FLUID:
                     w_fluid += w
                 for a in range(dim):
                     m[a] += (x[j, a] - x[i, a]) * w
             if r2 < rg2:
-                wg = weight(math.sqrt(r2), re_grad) / r2
+                wg = kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
                 for a in range(dim):
                     for b in range(dim):
                         mg[a, b] += wg * (x[j, a] - x[i, a]) * (x[j, b] - x[i, b])
@@ -209,12 +210,12 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
                 continue
             aij = 0.0
             if r2 < re2:
-                aij += coef * weight(math.sqrt(r2), re)
+                aij += coef * kernel_weight(kind, weight, math.sqrt(r2), re)
             if 0.0 < r2 < rg2:  # (a coincident pair keeps its row entry, without correction)
                 qr = 0.0
                 for a in range(dim):
                     qr += q[a] * (x[j, a] - x[i, a])
-                aij -= coef * coef_grad * qr * weight(math.sqrt(r2), re_grad) / r2
+                aij -= coef * coef_grad * qr * kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
             diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, aij, diag, b, pos, indices, data, rho, g, dt)
         floor = 0.25 * n0 - w_fluid
         if floor > 0.0:

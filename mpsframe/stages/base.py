@@ -14,6 +14,8 @@ from typing import Any, Callable, ClassVar, NamedTuple
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
+from mpsframe.core.kernels import PLUGIN
+
 
 class StageParams(BaseModel):
     """Base of every stage's parameters: unknown keys are errors."""
@@ -28,7 +30,8 @@ class BuildContext:
     ``re_n``, ``re_grad``, ``re_lap``: influence radii (m) of number density, gradient
     and Laplacian; ``n0*``: lattice number densities at those radii (eq. 5);
     ``lam``: lambda of eq. (7) at ``re_lap`` (m^2); ``kernel``: the compiled
-    ``W(r, re)`` (None while the kernel itself is being built).
+    ``W(r, re)`` (None while the kernel itself is being built); ``kernel_id``: its id
+    for the core operators (:mod:`mpsframe.core.kernels`).
     """
 
     dim: int
@@ -40,6 +43,7 @@ class BuildContext:
     re_grad: float
     re_lap: float
     kernel: Callable | None = None
+    kernel_id: int = PLUGIN
     n0: float = float("nan")
     n0_grad: float = float("nan")
     n0_lap: float = float("nan")

@@ -73,7 +73,7 @@ def test_surface_asymmetry0_positive_and_matches_block_surface(kernel, dim):
     x, idx = H.block(shape)
     nb = H.neighbours(x, ctx.re_n * (1 + 1e-9))
     f = np.zeros_like(x)
-    compute_asymmetry(x, nb.start, nb.index, ctx.kernel, ctx.re_n, dim / ctx.n0, f)
+    compute_asymmetry(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, dim / ctx.n0, f)
     target = np.array(shape) // 2
     target[-1] = shape[-1] - 1
     i = np.flatnonzero((idx == target).all(axis=1))[0]

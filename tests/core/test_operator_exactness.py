@@ -37,7 +37,7 @@ def _setup(dim, kernel=H.DEFAULT_KERNEL, shape=None):
 def test_number_density_interior_and_top_layer(dim, kernel):
     ctx, shape, x, idx, nb = _setup(dim, kernel)
     n = np.zeros(x.shape[0])
-    compute_number_density(x, nb.start, nb.index, ctx.kernel, ctx.re_n, n)
+    compute_number_density(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, n)
     inside = H.layers_inside(idx, shape)
     interior = inside >= H.layers_for(H.RE_N)
     assert interior.sum() > 10
@@ -63,16 +63,16 @@ def test_viscosity_laplacian_of_r_squared(dim, kernel):
     u = np.ascontiguousarray(np.repeat(r2[:, None], dim, axis=1))
     out = np.zeros_like(x)
     coef = 2 * dim / (ctx.n0_lap * ctx.lam)
-    compute_laplacian_vector(x, u, ptype, nb.start, nb.index, ctx.kernel, ctx.re_lap, coef, out)
+    compute_laplacian_vector(x, u, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, coef, out)
     interior = H.layers_inside(idx, shape) >= H.layers_for(H.RE_LAP[dim])
     assert interior.sum() > 10
     assert np.abs(out[interior] / (2 * dim) - 1).max() < 1e-9
     # a linear field has zero Laplacian in the interior, a constant one everywhere
     lin = np.ascontiguousarray(x @ np.arange(1.0, dim + 1)[:, None] * np.ones((1, dim)) + 3.0)
-    compute_laplacian_vector(x, lin, ptype, nb.start, nb.index, ctx.kernel, ctx.re_lap, coef, out)
+    compute_laplacian_vector(x, lin, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, coef, out)
     assert np.abs(out[interior]).max() < 1e-9 * (2 * dim)
     const = np.full_like(x, 7.0)
-    compute_laplacian_vector(x, const, ptype, nb.start, nb.index, ctx.kernel, ctx.re_lap, coef, out)
+    compute_laplacian_vector(x, const, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, coef, out)
     assert np.abs(out).max() == 0.0
 
 
@@ -82,7 +82,7 @@ def test_viscosity_laplacian_non_fluid_rows_are_zero():
     ptype[idx[:, 1] < 2] = WALL
     u = np.ascontiguousarray(np.repeat((x**2).sum(axis=1)[:, None], 2, axis=1))
     out = np.full_like(x, np.nan)
-    compute_laplacian_vector(x, u, ptype, nb.start, nb.index, ctx.kernel, ctx.re_lap, 1.0, out)
+    compute_laplacian_vector(x, u, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, 1.0, out)
     assert np.all(out[ptype == WALL] == 0.0)
     assert np.all(out[ptype == FLUID] != 0.0)
 
@@ -121,7 +121,7 @@ def test_ppe_rows_apply_laplacian_of_r_squared(dim, kernel):
     # row sums: zero without the compressibility term (constants are in the kernel), except
     # where the floor of the fluid part of the diagonal at n0/4 lifts it (ppe.py docstring)
     s_lap = np.zeros(x.shape[0])
-    compute_number_density(x, nb.start, nb.index, ctx.kernel, ctx.re_lap, s_lap)
+    compute_number_density(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_lap, s_lap)
     c = 2 * dim / (ctx.n0_lap * ctx.lam)
     floor = 0.25 * ctx.n0_lap if H.ppe_takes_n0() else 0.0
     expected = c * np.maximum(floor - s_lap[por], 0.0)
@@ -216,15 +216,15 @@ def test_divergence_of_linear_field_is_trace(dim, kernel):
     u = np.ascontiguousarray(x @ A.T + rng.normal(0, 1, dim))  # u_i = A x_i + const
     ptype = np.zeros(x.shape[0], np.int8)
     div = np.zeros(x.shape[0])
-    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
+    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
     interior = H.layers_inside(idx, shape) >= H.layers_for(H.RE_GRAD)
     assert np.abs(div[interior] - np.trace(A)).max() < 1e-9 * np.abs(A).max()
     # a rotation / pure shear has zero divergence
     S = A - np.diag(np.diag(A))
     u = np.ascontiguousarray(x @ S.T)
-    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
+    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
     assert np.abs(div[interior]).max() < 1e-9 * np.abs(A).max()
     # non-fluid rows are 0
     ptype[:5] = WALL
-    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
+    compute_divergence(x, u, ptype, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_grad, dim / ctx.n0_grad, div)
     assert np.all(div[:5] == 0.0)

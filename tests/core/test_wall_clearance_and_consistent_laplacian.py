@@ -9,6 +9,7 @@ import numpy as np
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.lattice import laplacian_lambda, number_density0
 from mpsframe.core.neighbours import build_neighbour_list
+from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.ppe import assemble_ppe_corrected, number_unknowns
 from mpsframe.stages.kernel.singularity_free import singularity_free_weight as W
 
@@ -64,7 +65,7 @@ def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
     # P = rho g.x is linear across fluid and walls alike
     p_lin = x @ (1000.0 * g)
     source = np.zeros(len(x))
-    indptr, ind, data, rhs = assemble_ppe_corrected(x, v, ptype, normal, row_of, por, start, index, W, re, c, rg, cg,
+    indptr, ind, data, rhs = assemble_ppe_corrected(x, v, ptype, normal, row_of, por, start, index, kernel_id_of(W), W, re, c, rg, cg,
                                                     0.0, source, 1000.0, g, 1.0, n0)
     import scipy.sparse as sp
 
@@ -75,7 +76,7 @@ def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
     # the plain eq. (6) is not exact on the same jittered lattice (so the check can fail)
     from mpsframe.core.ppe import assemble_ppe
 
-    indptr, ind, data, rhs = assemble_ppe(x, v, ptype, normal, row_of, por, start, index, W, re, c, 0.0, source,
+    indptr, ind, data, rhs = assemble_ppe(x, v, ptype, normal, row_of, por, start, index, kernel_id_of(W), W, re, c, 0.0, source,
                                           1000.0, g, 1.0, n0)
     A = sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
     assert np.abs(A @ p_lin[por] - rhs).max() > 1e-4 * scale

@@ -20,7 +20,7 @@ def _detect(name, ctx, x, ptype=None, params=None):
     stage = cls(cls.Params(**(params or {})))
     nb = H.neighbours(x, H.max_radius(ctx))
     st = H.state_of(x, ptype=ptype, fields=set(stage.fields_read()) | set(stage.writes) | {"n", "surface"})
-    compute_number_density(x, nb.start, nb.index, ctx.kernel, ctx.re_n, st["n"])
+    compute_number_density(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, st["n"])
     st["surface"][:] = np.arange(x.shape[0]) % 2 == 0  # garbage: every entry must be written
     stage.build(ctx)(st, nb)
     return st

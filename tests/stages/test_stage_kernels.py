@@ -11,6 +11,7 @@ import pytest
 
 import lattice_helpers as H
 from mpsframe.core.lattice import number_density0
+from mpsframe.core.kernels import PLUGIN, kernel_id_of
 from mpsframe.core.operators import compute_number_density
 
 KERNELS = H.names("kernel")
@@ -63,7 +64,11 @@ def test_first_class_call_from_compiled_operator(kernel, dim):
     x, idx = H.block(shape)
     nb = H.neighbours(x, re * (1 + 1e-9))
     n = np.zeros(x.shape[0])
-    compute_number_density(x, nb.start, nb.index, w, re, n)
+    compute_number_density(x, nb.start, nb.index, kernel_id_of(w), w, re, n)
+    # a plugin's kernel takes the indirect call; a built-in one the inlined call
+    n_indirect = np.zeros(x.shape[0])
+    compute_number_density(x, nb.start, nb.index, PLUGIN, w, re, n_indirect)
+    assert np.array_equal(n, n_indirect)
     centre = np.flatnonzero((idx == np.asarray(shape) // 2).all(axis=1))[0]
     hand = sum(w(float(np.linalg.norm(k)) * H.L0, re) for k in H.lattice_offsets(dim, H.RE_N))
     n0 = number_density0(dim, H.L0, re, w)

@@ -30,7 +30,7 @@ def _fill(name, dim, x, v=None, params=None, ctx=None):
     stage = cls(cls.Params(**(params or {})))
     nb = H.neighbours(x, H.max_radius(ctx))
     st = H.state_of(x, v=v, fields=set(stage.fields_read()) | set(stage.writes) | {"n", "n_k", "source"})
-    compute_number_density(x, nb.start, nb.index, ctx.kernel, ctx.re_n, st["n"])
+    compute_number_density(x, nb.start, nb.index, ctx.kernel_id, ctx.kernel, ctx.re_n, st["n"])
     st["n_k"][:] = st["n"]
     st["source"][:] = np.nan
     stage.build(ctx)(st, nb, H.DT)

@@ -60,10 +60,11 @@ class Asymmetry(Stage):
         f0 = surface_asymmetry0(ctx.dim, ctx.l0, ctx.re_n, ctx.kernel, ctx.n0)
         f_limit = p.alpha * f0
         coef = ctx.dim / ctx.n0
+        kernel_id = ctx.kernel_id
         weight, re, n0 = ctx.kernel, ctx.re_n, ctx.n0
 
         def detect(state, nbrs):
-            compute_asymmetry(state["x"], nbrs.start, nbrs.index, weight, re, coef, state["asymmetry"])
+            compute_asymmetry(state["x"], nbrs.start, nbrs.index, kernel_id, weight, re, coef, state["asymmetry"])
             classify_by_asymmetry(state["n"], state["asymmetry"], state["type"], n0, p.n_low, p.n_high, f_limit, state["surface"])
 
         return detect

@@ -36,7 +36,8 @@ from pydantic import Field
 from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, WEIGHT
+from mpsframe.core.kernels import kernel_weight
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 from mpsframe.stages.base import BuildContext, Stage, StageParams
 from mpsframe.stages.registry import register
 
@@ -54,8 +55,8 @@ def _component(x, i, a):
     return x[i, a] if a < x.shape[1] else 0.0
 
 
-@njit(void(F2, F2, F1, I1, F2, I64, I32, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
-def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re, coef, rho, g, dt, mode, min_det, out):
+@njit(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
+def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weight, re, coef, rho, g, dt, mode, min_det, out):
     # scalars, not small arrays: a heap allocation and a LAPACK call per particle
     # cost more than the sums themselves
     re2 = re * re
@@ -88,7 +89,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, weight, re,
                 pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
                 if ptype[j] != FLUID and pj <= 0.0:
                     continue  # a wall facing air above the free surface
-                w = weight(math.sqrt(r2), re) / r2
+                w = kernel_weight(kind, weight, math.sqrt(r2), re) / r2
                 c = (pj - pref) * w
                 if mode == 2:
                     pd_j = pj - rho * (gx * x[j, 0] + gy * x[j, 1] + gz * _component(x, j, 2))
@@ -159,12 +160,13 @@ class Corrected(Stage):
     writes = ("grad_p",)
 
     def build(self, ctx: BuildContext):
+        kernel_id = ctx.kernel_id
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
         rho, g = ctx.rho, ctx.gravity
         mode = {"self": 0, "min": 1, "min_dynamic": 2}[self.params.reference]
         min_det = self.params.min_determinant ** (ctx.dim / 2)
 
         def gradient(state, nbrs, dt):
-            corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, weight, re, coef, rho, g, dt, mode, min_det, state["grad_p"])
+            corrected_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start, nbrs.index, kernel_id, weight, re, coef, rho, g, dt, mode, min_det, state["grad_p"])
 
         return gradient

@@ -5,19 +5,9 @@ support).  Usage: ``kernel: {type: quadratic}``.
 """
 from __future__ import annotations
 
-from numba import njit
-
-from mpsframe.core.signatures import KERNEL_SIGNATURE
+from mpsframe.core.kernels import quadratic_weight
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
-
-
-@njit(KERNEL_SIGNATURE, cache=True)
-def quadratic_weight(r, re):
-    if r >= re:
-        return 0.0
-    q = 1.0 - r / re
-    return q * q
 
 
 @register

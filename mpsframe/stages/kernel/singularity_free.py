@@ -7,18 +7,9 @@ pressure forces.  Usage: ``kernel: {type: singularity_free}``.
 """
 from __future__ import annotations
 
-from numba import njit
-
-from mpsframe.core.signatures import KERNEL_SIGNATURE
+from mpsframe.core.kernels import singularity_free_weight
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
-
-
-@njit(KERNEL_SIGNATURE, cache=True)
-def singularity_free_weight(r, re):
-    if r >= re:
-        return 0.0
-    return re / (0.85 * r + 0.15 * re) - 1.0
 
 
 @register

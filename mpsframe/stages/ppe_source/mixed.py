@@ -48,6 +48,7 @@ class Mixed(Stage):
     def build(self, ctx: BuildContext):
         gamma = self.params.gamma
         density_field = self.fields_read()[-1]
+        kernel_id = ctx.kernel_id
         weight, re, n0, rho = ctx.kernel, ctx.re_grad, ctx.n0, ctx.rho
         coef = ctx.dim / ctx.n0_grad
         scratch = {}
@@ -56,7 +57,7 @@ class Mixed(Stage):
             div = scratch.get("div")
             if div is None or div.shape[0] != state.n:
                 div = scratch["div"] = state["p"].copy()
-            compute_divergence(state["x"], state["v"], state["type"], nbrs.start, nbrs.index, weight, re, coef, div)
+            compute_divergence(state["x"], state["v"], state["type"], nbrs.start, nbrs.index, kernel_id, weight, re, coef, div)
             mixed_source(div, state[density_field], n0, rho, dt, gamma, state["source"])
 
         return fill

@@ -64,10 +64,11 @@ class Fickian(Stage):
         f0 = surface_asymmetry0(ctx.dim, ctx.l0, ctx.re_n, ctx.kernel, ctx.n0)
         scale = self.params.coefficient * ctx.l0 / f0
         limit = self.params.max_shift * ctx.l0
+        kernel_id = ctx.kernel_id
         weight, re, coef = ctx.kernel, ctx.re_n, ctx.dim / ctx.n0
 
         def shift(state, nbrs, dt):
-            compute_asymmetry(state["x"], nbrs.start, nbrs.index, weight, re, coef, state["asymmetry"])
+            compute_asymmetry(state["x"], nbrs.start, nbrs.index, kernel_id, weight, re, coef, state["asymmetry"])
             shift_particles(state["x"], state["asymmetry"], state["type"], state["surface"], scale, limit)
 
         return shift
