@@ -6,7 +6,7 @@
 # Departures, all stated: the channel is cut at x = 12 m with an open outlet (the gauges
 # lie at x <= 5.2 m; the experiment's downstream end did not act in 30 s either); the
 # 0.02 m initial layer in the channel is one particle layer at l0 = 0.02 m and vanishes
-# at coarser l0 (0.05 m here: the bed starts dry); the building's orientation — the long
+# at coarser l0 (0.057 m here: the bed starts dry); the building's orientation — the long
 # side rising at 64 degrees from its upstream corner b1 — is our reading of the sketch.
 parameters:
   x_res: -7.55        # m, upstream end of the reservoir (6.75 m + 0.80 m dam wall)
@@ -57,14 +57,23 @@ scene:
     - {name: G6, position: [-1.87, 1.10], reference: "soares_frazao_zech2007_isolated_building:G6", bed: 0.0}
 physics: {rho: 1000.0, nu: 1.01e-6, gravity: [0.0, 0.0, -9.8]}
 numerics:
-  l0: 0.05
+  # seven layers in the 0.40 m reservoir (0.0571 m) run the 30 s in under two hours on
+  # two cores (README "Validation"); a spacing that does not divide the depth changes the
+  # volume (0.06 m holds 0.42 m). 0.05 m is one --set away (numerics.l0=0.05)
+  l0: =h_res / 7
   dt: 0.005
   courant: 0.3
-  # the gradient of mpsframe's stable set (README "Validation"); its consistent
-  # Laplacian is 2D-only for now (in 3D BiCGSTAB did not converge on it)
+  # mpsframe's 3D stable set (README "Validation"): the consistent Laplacian at 2.1 l0,
+  # its correction limited so that no coupling turns negative (unlimited, BiCGSTAB
+  # stalled in 3D), the corrected gradient, and collision of neighbours closer than l0.
+  # The 3D set of the paper (eq. 6 at 3.1 l0) lets water at rest boil: 0.5-0.8 m/s in
+  # a hydrostatic tank within 5 s
+  re_laplacian: 2.1
+  laplacian: corrected_limited
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: pcg}  # CG with Jacobi compiled by numba, on every core
+    solver: {type: pbicgstab}  # the consistent Laplacian is not symmetric
+    collision: {type: pairwise, distance: 1.0}
     friction: {type: manning, n: 0.01}  # the authors' value for the flume
 run:
   end_time: 30.0

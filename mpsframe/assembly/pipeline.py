@@ -270,11 +270,11 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         if row_of is None or row_of.shape[0] != st.n:
             row_of = system["row_of"] = np.empty(st.n, dtype=np.int64)
         rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
-        if num.laplacian == "corrected":
+        if num.laplacian != "standard":
             indptr, indices, data, rhs = assemble_ppe_corrected(
                 st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
                 ctx.kernel_id, weight, ctx.re_lap, lap_coef, ctx.re_grad, dim / ctx.n0_grad, qc / (dt * dt), st["source"], ctx.rho,
-                gravity, dt, ctx.n0_lap,
+                gravity, dt, ctx.n0_lap, num.laplacian == "corrected_limited",
             )
         else:
             indptr, indices, data, rhs = assemble_ppe(

@@ -87,7 +87,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
                 f"invalid config: {format_location(('numerics', 'stages', kind), lines, source)}: "
                 f"the {kind} stage '{stage.name}' {problem}."
             )
-    if cfg.numerics.laplacian == "corrected" and stages["solver"].requires_symmetric:
+    if cfg.numerics.laplacian != "standard" and stages["solver"].requires_symmetric:
         raise ConfigError(
             f"invalid config: {format_location(('numerics', 'laplacian'), lines, source)}: the corrected Laplacian "
             f"gives a non-symmetric PPE matrix, which the solver '{stages['solver'].name}' cannot solve; "

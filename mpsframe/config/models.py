@@ -253,8 +253,8 @@ class Numerics(Strict):
     wall_layers: int | None = Field(None, ge=1, description="wall particle layers inside solids; default floor of the largest influence radius")
     dummy_layers: int = Field(0, ge=0, description="extra outer layers (type dummy) beyond the wall layers")
     wall_clearance: float = Field(0.3, ge=0, le=0.5, description="closest approach of a fluid particle to a solid surface, in l0 (a resting particle sits at 0.5)")
-    laplacian: Literal["standard", "corrected"] = Field(
-        "standard", description="PPE Laplacian: eq. (6) as written, or first-order-consistent (needs a non-symmetric solver, e.g. pbicgstab)"
+    laplacian: Literal["standard", "corrected", "corrected_limited"] = Field(
+        "standard", description="PPE Laplacian: eq. (6) as written, first-order-consistent (needs a non-symmetric solver, e.g. pbicgstab), or consistent with the correction limited so that no coupling turns negative"
     )
     compressibility: float = Field(1e-12, ge=0, description="quasi-compressibility alpha on the PPE diagonal, 1/Pa")
     clamp_negative_pressure: bool = Field(True, description="set negative PPE pressures to 0")

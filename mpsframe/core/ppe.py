@@ -25,9 +25,10 @@ from numba.types import Tuple
 
 from mpsframe.core.boundary import wall_pressure_offset
 from mpsframe.core.fields import FLUID
-from mpsframe.core.operators import distance2
 from mpsframe.core.kernels import kernel_weight
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
+from mpsframe.core.moments import solve_moment_system
+from mpsframe.core.operators import distance2
+from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
 
 @njit(cache=True)
@@ -138,9 +139,27 @@ def gather_pressure(p, particle_of_row, out):
         out[r] = p[particle_of_row[r]]
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+@njit(cache=True, inline="always")
+def _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad):
+    """(c W(r_ij), c (q.r_ij) (D/n0g) W_g/|r_ij|^2): the plain coupling of eq. (6) and the
+    correction subtracted from it (see :func:`assemble_ppe_corrected`); 0 outside each
+    radius, and no correction for a coincident pair."""
+    r2 = distance2(x, i, j)
+    plain = 0.0
+    corr = 0.0
+    if r2 < re * re:
+        plain = coef * kernel_weight(kind, weight, math.sqrt(r2), re)
+    if 0.0 < r2 < re_grad * re_grad:
+        qr = qx * (x[j, 0] - x[i, 0]) + qy * (x[j, 1] - x[i, 1])
+        if x.shape[1] == 3:
+            qr += qz * (x[j, 2] - x[i, 2])
+        corr = coef * coef_grad * qr * kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
+    return plain, corr
+
+
+@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8, B), cache=True, parallel=True)
 def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, kind, weight, re, coef,
-                           re_grad, coef_grad, diag_extra, source, rho, g, dt, n0):
+                           re_grad, coef_grad, diag_extra, source, rho, g, dt, n0, limited):
     """PPE with a first-order-consistent Laplacian: the weights of eq. (6) minus their
     first moment times the corrected gradient (Khayyer & Gotoh 2011 corrective matrix),
 
@@ -153,6 +172,12 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
     hydrostatic pressure into a force that feeds the shear.  The matrix is not
     symmetric: use a BiCGSTAB-type solver.  Walls enter through b_ij as in
     :func:`assemble_ppe`; the n0/4 floor applies to the plain part of the diagonal.
+
+    ``limited``: scale row i's correction by the largest theta in [0, 1] that leaves no
+    fluid coupling a_ij negative.  Where a one-sided stencil (the free surface) would
+    turn couplings negative — in 3D enough of them to make diagonals negative and stall
+    BiCGSTAB — the row moves towards eq. (6); where the correction is small (the
+    interior of a sheared lattice) it stays exact.
     """
     rows = particle_of_row.shape[0]
     dim = x.shape[1]
@@ -163,60 +188,55 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
     counts, indices, data, rhs = allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, rm2)
     for r in prange(rows):
         i = particle_of_row[r]
-        m = np.zeros(3)
-        mg = np.zeros((3, 3))
+        m0 = m1 = m2 = 0.0  # sum_j r_ij W(r_ij), the first moment of eq. (6)'s weights
+        mxx = mxy = mxz = myy = myz = mzz = 0.0  # the corrective matrix, before coef_grad
         w_fluid = 0.0
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
             r2 = distance2(x, i, j)
             if r2 <= 0.0:
                 continue
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2] if dim == 3 else 0.0
             if r2 < re2:
                 w = kernel_weight(kind, weight, math.sqrt(r2), re)
                 if ptype[j] == FLUID:
                     w_fluid += w
-                for a in range(dim):
-                    m[a] += (x[j, a] - x[i, a]) * w
+                m0 += dx * w
+                m1 += dy * w
+                m2 += dz * w
             if r2 < rg2:
                 wg = kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
-                for a in range(dim):
-                    for b in range(dim):
-                        mg[a, b] += wg * (x[j, a] - x[i, a]) * (x[j, b] - x[i, b])
-        q = np.zeros(3)
-        for a in range(dim):
-            for b in range(dim):
-                mg[a, b] *= coef_grad
-        if dim == 2:
-            det = mg[0, 0] * mg[1, 1] - mg[0, 1] * mg[1, 0]
-            if det > 0.05:
-                q[0] = (mg[1, 1] * m[0] - mg[0, 1] * m[1]) / det
-                q[1] = (-mg[1, 0] * m[0] + mg[0, 0] * m[1]) / det
-        else:
-            det = (mg[0, 0] * (mg[1, 1] * mg[2, 2] - mg[1, 2] * mg[2, 1])
-                   - mg[0, 1] * (mg[1, 0] * mg[2, 2] - mg[1, 2] * mg[2, 0])
-                   + mg[0, 2] * (mg[1, 0] * mg[2, 1] - mg[1, 1] * mg[2, 0]))
-            if det > 0.0112:
-                inv = np.linalg.inv(mg)
-                for a in range(3):
-                    for b in range(3):
-                        q[a] += inv[a, b] * m[b]
+                mxx += wg * dx * dx
+                mxy += wg * dx * dy
+                mxz += wg * dx * dz
+                myy += wg * dy * dy
+                myz += wg * dy * dz
+                mzz += wg * dz * dz
+        # q = C_i m_i; no correction where the matrix is nearly singular (det below 0.05^(D/2))
+        qx, qy, qz, solved = solve_moment_system(dim, coef_grad * mxx, coef_grad * mxy, coef_grad * mxz, coef_grad * myy,
+                                                 coef_grad * myz, coef_grad * mzz, m0, m1, m2, 0.05 ** (dim / 2))
+        if not solved:
+            qx = qy = qz = 0.0
+        theta = 1.0
+        if limited:
+            for k in range(nbr_start[i], nbr_start[i + 1]):
+                j = nbr_index[k]
+                if ptype[j] != FLUID:
+                    continue
+                plain, corr = _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad)
+                if corr > plain and plain < theta * corr:
+                    theta = plain / corr if plain > 0.0 else 0.0
         pos = counts[r] + 1
         diag = 0.0
         b = -source[i]
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
-            r2 = distance2(x, i, j)
-            if r2 >= rm2:
+            if distance2(x, i, j) >= rm2:
                 continue
-            aij = 0.0
-            if r2 < re2:
-                aij += coef * kernel_weight(kind, weight, math.sqrt(r2), re)
-            if 0.0 < r2 < rg2:  # (a coincident pair keeps its row entry, without correction)
-                qr = 0.0
-                for a in range(dim):
-                    qr += q[a] * (x[j, a] - x[i, a])
-                aij -= coef * coef_grad * qr * kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
-            diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, aij, diag, b, pos, indices, data, rho, g, dt)
+            plain, corr = _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad)
+            diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, plain - theta * corr, diag, b, pos, indices, data, rho, g, dt)
         floor = 0.25 * n0 - w_fluid
         if floor > 0.0:
             diag += coef * floor

@@ -18,6 +18,7 @@ I1 = types.int8[:]
 I32 = types.int32[:]
 I64 = types.int64[:]
 B1 = types.boolean[:]
+B = types.boolean
 
 #: signature of a kernel ``W(r, re) -> float`` (r, re in m)
 KERNEL_SIGNATURE = types.float64(types.float64, types.float64)

@@ -66,7 +66,7 @@ def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
     p_lin = x @ (1000.0 * g)
     source = np.zeros(len(x))
     indptr, ind, data, rhs = assemble_ppe_corrected(x, v, ptype, normal, row_of, por, start, index, kernel_id_of(W), W, re, c, rg, cg,
-                                                    0.0, source, 1000.0, g, 1.0, n0)
+                                                    0.0, source, 1000.0, g, 1.0, n0, False)
     import scipy.sparse as sp
 
     A = sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
@@ -80,3 +80,54 @@ def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
                                           1000.0, g, 1.0, n0)
     A = sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
     assert np.abs(A @ p_lin[por] - rhs).max() > 1e-4 * scale
+
+
+def _block_3d_with_surface(seed=5):
+    """A jittered 3D block on a floor of walls, its top layer a free surface (P = 0)."""
+    nx, nz, layers = 7, 6, 2
+    ks = np.arange(nx)
+    fluid = np.array([((a + 0.5) * L0, (b + 0.5) * L0, (k + 0.5) * L0) for a in ks for b in ks for k in range(nz)])
+    wall = np.array([((a + 0.5) * L0, (b + 0.5) * L0, -(k + 0.5) * L0) for a in ks for b in ks for k in range(layers)])
+    x = np.vstack([fluid, wall])
+    ptype = np.r_[np.zeros(len(fluid), np.int8), np.ones(len(wall), np.int8)]
+    normal = np.zeros_like(x)
+    normal[ptype == 1, 2] = 1.0
+    rng = np.random.default_rng(seed)
+    x[ptype == 0] += rng.uniform(-0.15, 0.15, size=((ptype == 0).sum(), 3)) * L0
+    surface = (ptype == 0) & (x[:, 2] > (nz - 1) * L0)
+    return x, ptype, normal, surface
+
+
+def _corrected_rows(limited):
+    x, ptype, normal, surface = _block_3d_with_surface()
+    re = rg = 2.1 * L0
+    n0 = number_density0(3, L0, re, W)
+    c = 6 / (n0 * laplacian_lambda(3, L0, re, W))
+    row_of = np.empty(len(x), np.int64)
+    rows, por = number_unknowns(ptype, surface, row_of)
+    start, index = build_neighbour_list(x, re + 1e-9)
+    v = np.zeros_like(x)
+    indptr, ind, data, rhs = assemble_ppe_corrected(x, v, ptype, normal, row_of, por, start, index, kernel_id_of(W), W, re, c, rg,
+                                                    3 / n0, 0.0, np.zeros(len(x)), 1000.0, np.array([0.0, 0.0, -9.8]), 1.0, n0, limited)
+    import scipy.sparse as sp
+
+    return sp.csr_matrix((data, ind, indptr), shape=(rows, rows))
+
+
+def test_limited_correction_leaves_no_coupling_negative_and_keeps_the_rest():
+    full = _corrected_rows(False)
+    limited = _corrected_rows(True)
+    import scipy.sparse as sp
+
+    off_full = (full - sp.diags(full.diagonal())).tocoo()
+    off_limited = limited - sp.diags(limited.diagonal())
+    # below the free surface the full correction turns couplings negative (off-diagonals > 0)
+    bad_rows = np.unique(off_full.row[off_full.data > 0])
+    assert bad_rows.size > 0
+    assert off_limited.data.max() <= 1e-12 * abs(full).max()  # (theta = a/c leaves a - theta c at rounding)
+    assert limited.diagonal().min() > 0.0
+    # a row without a negative coupling is left exactly as the full correction made it
+    ok = np.setdiff1d(np.arange(full.shape[0]), bad_rows)
+    assert ok.size > 0
+    d = (full - limited)[ok]
+    assert abs(d).max() < 1e-12 * abs(full).max()

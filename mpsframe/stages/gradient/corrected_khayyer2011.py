@@ -37,6 +37,7 @@ from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
 from mpsframe.core.kernels import kernel_weight
+from mpsframe.core.moments import solve_moment_system
 from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 from mpsframe.stages.base import BuildContext, Stage, StageParams
 from mpsframe.stages.registry import register
@@ -57,8 +58,6 @@ def _component(x, i, a):
 
 @njit(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
 def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weight, re, coef, rho, g, dt, mode, min_det, out):
-    # scalars, not small arrays: a heap allocation and a LAPACK call per particle
-    # cost more than the sums themselves
     re2 = re * re
     dim = x.shape[1]
     gx = g[0]
@@ -116,31 +115,11 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
         myy *= coef
         myz *= coef
         mzz *= coef
-        if dim == 2:
-            det = mxx * myy - mxy * mxy
-            if det > min_det:
-                out[i, 0] = (myy * sx - mxy * sy) / det
-                out[i, 1] = (-mxy * sx + mxx * sy) / det
-            else:
-                out[i, 0] = sx
-                out[i, 1] = sy
-        else:
-            # inverse of the symmetric 3 x 3 moment matrix by cofactors
-            cxx = myy * mzz - myz * myz
-            cxy = mxz * myz - mxy * mzz
-            cxz = mxy * myz - mxz * myy
-            det = mxx * cxx + mxy * cxy + mxz * cxz
-            if det > min_det:
-                cyy = mxx * mzz - mxz * mxz
-                cyz = mxy * mxz - mxx * myz
-                czz = mxx * myy - mxy * mxy
-                out[i, 0] = (cxx * sx + cxy * sy + cxz * sz) / det
-                out[i, 1] = (cxy * sx + cyy * sy + cyz * sz) / det
-                out[i, 2] = (cxz * sx + cyz * sy + czz * sz) / det
-            else:
-                out[i, 0] = sx
-                out[i, 1] = sy
-                out[i, 2] = sz
+        qx, qy, qz, _ = solve_moment_system(dim, mxx, mxy, mxz, myy, myz, mzz, sx, sy, sz, min_det)
+        out[i, 0] = qx
+        out[i, 1] = qy
+        if dim == 3:
+            out[i, 2] = qz
         if mode == 2:
             # Koshizuka's repulsion, driven by the dynamic pressure only: it still
             # separates clustering particles but a fluid at rest feels none of it
