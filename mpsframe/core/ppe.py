@@ -26,7 +26,7 @@ from numba.types import Tuple
 from mpsframe.core.boundary import wall_pressure_offset
 from mpsframe.core.fields import FLUID
 from mpsframe.core.kernels import kernel_weight
-from mpsframe.core.moments import solve_moment_system
+from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
 from mpsframe.core.operators import distance2
 from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
@@ -189,7 +189,7 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
     for r in prange(rows):
         i = particle_of_row[r]
         m0 = m1 = m2 = 0.0  # sum_j r_ij W(r_ij), the first moment of eq. (6)'s weights
-        mxx = mxy = mxz = myy = myz = mzz = 0.0  # the corrective matrix, before coef_grad
+        mom = ZERO_MOMENT  # the corrective matrix, before coef_grad
         w_fluid = 0.0
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
@@ -207,16 +207,9 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
                 m1 += dy * w
                 m2 += dz * w
             if r2 < rg2:
-                wg = kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
-                mxx += wg * dx * dx
-                mxy += wg * dx * dy
-                mxz += wg * dx * dz
-                myy += wg * dy * dy
-                myz += wg * dy * dz
-                mzz += wg * dz * dz
+                mom = add_outer_product(mom, kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2, dx, dy, dz)
         # q = C_i m_i; no correction where the matrix is nearly singular (det below 0.05^(D/2))
-        qx, qy, qz, solved = solve_moment_system(dim, coef_grad * mxx, coef_grad * mxy, coef_grad * mxz, coef_grad * myy,
-                                                 coef_grad * myz, coef_grad * mzz, m0, m1, m2, 0.05 ** (dim / 2))
+        qx, qy, qz, solved = solve_moment_system(dim, mom, coef_grad, m0, m1, m2, 0.05 ** (dim / 2))
         if not solved:
             qx = qy = qz = 0.0
         theta = 1.0

@@ -37,7 +37,7 @@ from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import distance2
 from mpsframe.core.kernels import kernel_weight
-from mpsframe.core.moments import solve_moment_system
+from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
 from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 from mpsframe.stages.base import BuildContext, Stage, StageParams
 from mpsframe.stages.registry import register
@@ -77,7 +77,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
         pd_min = pd_i
         ax = ay = az = 0.0  # sum r_ij W / r^2
         sx = sy = sz = 0.0  # sum (P_j - Pref) r_ij W / r^2
-        mxx = mxy = mxz = myy = myz = mzz = 0.0  # sum r_ij (x) r_ij W / r^2 (symmetric)
+        mom = ZERO_MOMENT  # sum r_ij (x) r_ij W / r^2
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
             dx = x[j, 0] - xi
@@ -100,22 +100,8 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
                 sx += c * dx
                 sy += c * dy
                 sz += c * dz
-                mxx += w * dx * dx
-                mxy += w * dx * dy
-                mxz += w * dx * dz
-                myy += w * dy * dy
-                myz += w * dy * dz
-                mzz += w * dz * dz
-        sx *= coef
-        sy *= coef
-        sz *= coef
-        mxx *= coef
-        mxy *= coef
-        mxz *= coef
-        myy *= coef
-        myz *= coef
-        mzz *= coef
-        qx, qy, qz, _ = solve_moment_system(dim, mxx, mxy, mxz, myy, myz, mzz, sx, sy, sz, min_det)
+                mom = add_outer_product(mom, w, dx, dy, dz)
+        qx, qy, qz, _ = solve_moment_system(dim, mom, coef, coef * sx, coef * sy, coef * sz, min_det)
         out[i, 0] = qx
         out[i, 1] = qy
         if dim == 3:
