@@ -35,11 +35,13 @@ scene:
     - {min: [=x_dam, =-half_gate, 0.0], max: [0.0, =half_gate, =h_res]}
     - {min: [0.0, =-half_width, 0.0], max: [=x_out, =half_width, =h_bed]}
   solids:
-    - {type: tank, min: [=x_res, =-half_width, 0.0], max: [=x_out, =half_width, 1.0]}
+    # the tank's end wall stands beyond the domain's end, so the outlet at x_out is open:
+    # water that passes it is removed (remove_outside) instead of reflected
+    - {type: tank, min: [=x_res, =-half_width, 0.0], max: [=x_out + 0.5, =half_width, 1.0]}
     # sloping strips along both walls (triangles in the y-z plane, extruded along x)
-    - {type: extrusion, axis: x, range: [=x_res - 0.3, =x_out + 0.3],
+    - {type: extrusion, axis: x, range: [=x_res - 0.3, =x_out + 0.8],
        polygon: [[=-half_width - 0.3, -0.3], [=-half_width + strip_w, 0.0], [=-half_width, =strip_h], [=-half_width - 0.3, =strip_h]]}
-    - {type: extrusion, axis: x, range: [=x_res - 0.3, =x_out + 0.3],
+    - {type: extrusion, axis: x, range: [=x_res - 0.3, =x_out + 0.8],
        polygon: [[=half_width + 0.3, -0.3], [=half_width + 0.3, =strip_h], [=half_width, =strip_h], [=half_width - strip_w, 0.0]]}
     # dam wall with the central gate (open at t = 0)
     - {type: box, min: [=x_dam, =-half_width - 0.3, -0.3], max: [0.0, =-half_gate, 1.0]}

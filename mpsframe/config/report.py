@@ -72,6 +72,10 @@ class ReportConfig(BaseModel):
         description="a record starting within this of t = 0 gives its own h(0); a later-starting record uses the simulated h(0), s",
     )
     arrival_tolerance_s: float = Field(0.3, ge=0.0, description="|arrival error| at or below this is flagged ok, s")
+    metrics_until_s: float | None = Field(
+        None, gt=0.0,
+        description="compute the metrics over t <= this only, s (e.g. before a reflection from a truncated channel reaches the gauges); None = the whole record",
+    )
     drop_leading_zeros: bool = Field(
         True, description="drop leading zeros of references whose zeros mean 'not recorded' (isolated-building case)"
     )

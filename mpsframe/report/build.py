@@ -108,7 +108,12 @@ def _gauge_part(rep: _Report) -> None:
             except ValueError as exc:
                 rep.log(f"note: gauge {name!r}: {exc}; compared with nothing.")
                 info = None
-        m = compare_gauge(name, run.gauge_t, h, t_meas, h_meas, reference=info.spec if info else None,
+        t_m, h_m, t_s, h_s = t_meas, h_meas, run.gauge_t, h
+        if cfg.metrics_until_s is not None:  # the metrics' window; the figure shows everything
+            t_s, h_s = t_s[t_s <= cfg.metrics_until_s], h_s[t_s <= cfg.metrics_until_s]
+            if t_m is not None:
+                t_m, h_m = t_m[t_m <= cfg.metrics_until_s], h_m[t_m <= cfg.metrics_until_s]
+        m = compare_gauge(name, t_s, h_s, t_m, h_m, reference=info.spec if info else None,
                           threshold=cfg.gauge_threshold_m, persist_s=cfg.arrival_persist_s,
                           initial_window_s=cfg.initial_window_s, arrival_tolerance_s=cfg.arrival_tolerance_s)
         rep.result.metrics.append(m)
@@ -250,7 +255,9 @@ def _write_markdown(rep: _Report) -> None:
                   "else the simulated h(0). Arrival ok: |error| ≤ "
                   f"{cfg.arrival_tolerance_s:g} s. Peak: maximum depth over the overlap of both records. "
                   "nRMS: RMS of (simulated − measured) at the measured times in the overlap, "
-                  "divided by the measured peak. Errors are simulated − measured.", ""]
+                  "divided by the measured peak. Errors are simulated − measured."
+                  + (f" All metrics over t ≤ {cfg.metrics_until_s:g} s only (report.metrics_until_s)."
+                     if cfg.metrics_until_s is not None else ""), ""]
     if rep.captions:
         lines += ["## Figures", ""] + [f"- `{name}` — {cap}" for name, cap in rep.captions] + [""]
     if rep.datasets:

@@ -72,3 +72,21 @@ def test_set_outside_the_report_section_is_refused(run2d, capsys):
     err = capsys.readouterr().err
     _one_paragraph(err)
     assert "report.arrival_tolerance_s" in err
+
+
+def test_metrics_until_limits_the_window_of_every_metric(run2d, tmp_path):
+    """report.metrics_until_s=5: the overlap ends at 5 s and the nRMS is that of 0-5 s;
+    the figure still shows the whole record."""
+    import csv
+
+    outs = {}
+    for label, extra in (("all", []), ("w5", ["--set", "report.metrics_until_s=5"])):
+        out = tmp_path / label
+        assert _run(["report", str(run2d), "--out", str(out), "-q", *extra]) == 0
+        with open(out / "metrics.csv") as fh:
+            outs[label] = {r["gauge"]: r for r in csv.DictReader(fh)}
+        outs[label + "_md"] = (out / "metrics.md").read_text()
+    assert float(outs["w5"]["P1"]["overlap_end_s"]) <= 5.0 < float(outs["all"]["P1"]["overlap_end_s"])
+    assert outs["w5"]["P1"]["nrms"] != outs["all"]["P1"]["nrms"]
+    assert outs["w5"]["P1"]["arrival_sim_s"] == outs["all"]["P1"]["arrival_sim_s"]  # P1 arrives before 5 s
+    assert "t ≤ 5 s only" in outs["w5_md"] and "only (report.metrics_until_s)" not in outs["all_md"]
