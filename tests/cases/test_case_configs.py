@@ -87,3 +87,16 @@ def test_building3d_counts():
     assert abs(n_fluid - expected) <= 0.01 * expected, (n_fluid, expected)
     volume = 6.75 * 3.6 * 0.4 - 2 * 6.75 * 0.5 * 0.34 * 0.155 + 0.8 * 1.0 * 0.4
     assert abs(n_fluid * l0**3 - volume) / volume < 0.03
+
+
+def test_building3d_outlet_is_open():
+    """No wall stands across the channel at its cut (x = 12 m): the flow leaves the domain
+    there instead of reflecting back to the gauges (it did, from 19 s on, while the
+    tank's end wall stood at the cut)."""
+    cfg = resolve_file(CONFIGS / "building3d.yaml", ["numerics.l0=0.1"]).config
+    parts = build_particles(cfg.scene, 0.1, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
+    x, walls = parts.x, parts.type != 0
+    x_out = cfg.scene.domain.max[0]
+    across = walls & (x[:, 0] > x_out - 0.3) & (x[:, 0] < x_out + 0.3) & (x[:, 2] > 0.05) & (np.abs(x[:, 1]) < 1.0)
+    assert not across.any(), x[across][:5]
+    assert cfg.scene.domain.remove_outside
