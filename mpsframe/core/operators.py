@@ -27,6 +27,12 @@ def distance2(x, i, j):
     return s
 
 
+@njit(cache=True, inline="always")
+def coordinate(x, i, a):
+    """x[i, a] (m), or 0 for an axis the scene does not have (D = 2 has no z)."""
+    return x[i, a] if a < x.shape[1] else 0.0
+
+
 @njit(void(F2, I64, I32, KIND, WEIGHT, F8, F1), cache=True, parallel=True)
 def compute_number_density(x, nbr_start, nbr_index, kind, weight, re, out):
     """n_i = sum_j W(|r_j - r_i|) over all neighbours — SPEC eq. (5)."""

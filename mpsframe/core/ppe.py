@@ -27,7 +27,7 @@ from mpsframe.core.boundary import wall_pressure_offset
 from mpsframe.core.fields import FLUID
 from mpsframe.core.kernels import kernel_weight
 from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
-from mpsframe.core.operators import distance2
+from mpsframe.core.operators import coordinate, distance2
 from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
 
@@ -150,9 +150,7 @@ def _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, co
     if r2 < re * re:
         plain = coef * kernel_weight(kind, weight, math.sqrt(r2), re)
     if 0.0 < r2 < re_grad * re_grad:
-        qr = qx * (x[j, 0] - x[i, 0]) + qy * (x[j, 1] - x[i, 1])
-        if x.shape[1] == 3:
-            qr += qz * (x[j, 2] - x[i, 2])
+        qr = qx * (x[j, 0] - x[i, 0]) + qy * (x[j, 1] - x[i, 1]) + qz * (coordinate(x, j, 2) - coordinate(x, i, 2))
         corr = coef * coef_grad * qr * kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
     return plain, corr
 
@@ -198,7 +196,7 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
                 continue
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
-            dz = x[j, 2] - x[i, 2] if dim == 3 else 0.0
+            dz = coordinate(x, j, 2) - coordinate(x, i, 2)
             if r2 < re2:
                 w = kernel_weight(kind, weight, math.sqrt(r2), re)
                 if ptype[j] == FLUID:

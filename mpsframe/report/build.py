@@ -85,6 +85,14 @@ def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
 
 # -- gauges ------------------------------------------------------------------------------
 
+def _until(t, h, t_end):
+    """The samples of a series (t in s) up to ``t_end``; all of them for None."""
+    if t is None or t_end is None:
+        return t, h
+    keep = t <= t_end
+    return t[keep], h[keep]
+
+
 def _gauge_part(rep: _Report) -> None:
     run, cfg = rep.run, rep.run.report
     if run.gauge_t is None or not run.gauge_h:
@@ -108,11 +116,9 @@ def _gauge_part(rep: _Report) -> None:
             except ValueError as exc:
                 rep.log(f"note: gauge {name!r}: {exc}; compared with nothing.")
                 info = None
-        t_m, h_m, t_s, h_s = t_meas, h_meas, run.gauge_t, h
-        if cfg.metrics_until_s is not None:  # the metrics' window; the figure shows everything
-            t_s, h_s = t_s[t_s <= cfg.metrics_until_s], h_s[t_s <= cfg.metrics_until_s]
-            if t_m is not None:
-                t_m, h_m = t_m[t_m <= cfg.metrics_until_s], h_m[t_m <= cfg.metrics_until_s]
+        # the metrics' window (report.metrics_until_s); the figure shows everything
+        t_s, h_s = _until(run.gauge_t, h, cfg.metrics_until_s)
+        t_m, h_m = _until(t_meas, h_meas, cfg.metrics_until_s)
         m = compare_gauge(name, t_s, h_s, t_m, h_m, reference=info.spec if info else None,
                           threshold=cfg.gauge_threshold_m, persist_s=cfg.arrival_persist_s,
                           initial_window_s=cfg.initial_window_s, arrival_tolerance_s=cfg.arrival_tolerance_s)

@@ -35,7 +35,7 @@ from pydantic import Field
 
 from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
-from mpsframe.core.operators import distance2
+from mpsframe.core.operators import coordinate
 from mpsframe.core.kernels import kernel_weight
 from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
 from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
@@ -48,12 +48,6 @@ class CorrectedParams(StageParams):
         "min", description="pressure subtracted from P_j: neighbourhood minimum, P_i, or P_i plus a repulsion by the dynamic pressure"
     )
     min_determinant: float = Field(0.05, ge=0, description="use no correction where det of the normalised moment matrix is below this^(D/2) (1)")
-
-
-@njit(cache=True, inline="always")
-def _component(x, i, a):
-    """x[i, a], or 0 for an axis the scene does not have (D = 2 has no z)."""
-    return x[i, a] if a < x.shape[1] else 0.0
 
 
 @njit(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
@@ -71,7 +65,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
         pref = lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, rho, g, dt) if mode == 1 else p[i]
         xi = x[i, 0]
         yi = x[i, 1]
-        zi = _component(x, i, 2)
+        zi = coordinate(x, i, 2)
         # mode 2: dynamic pressure Pd = P - rho g.r (constant in a fluid at rest)
         pd_i = p[i] - rho * (gx * xi + gy * yi + gz * zi)
         pd_min = pd_i
@@ -82,7 +76,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
             j = nbr_index[k]
             dx = x[j, 0] - xi
             dy = x[j, 1] - yi
-            dz = _component(x, j, 2) - zi
+            dz = coordinate(x, j, 2) - zi
             r2 = dx * dx + dy * dy + dz * dz
             if r2 < re2 and r2 > 0.0:
                 pj = pressure_seen(x, v, p, ptype, normal, i, j, rho, g, dt)
@@ -91,7 +85,7 @@ def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weigh
                 w = kernel_weight(kind, weight, math.sqrt(r2), re) / r2
                 c = (pj - pref) * w
                 if mode == 2:
-                    pd_j = pj - rho * (gx * x[j, 0] + gy * x[j, 1] + gz * _component(x, j, 2))
+                    pd_j = pj - rho * (gx * x[j, 0] + gy * x[j, 1] + gz * coordinate(x, j, 2))
                     ax += dx * w
                     ay += dy * w
                     az += dz * w
