@@ -1,11 +1,13 @@
-"""Arrival times of a 2D scene's gauges from the 1D shallow-water model (the model the
-flume's source papers use; mpsframe/report/shallow_water.py), beside the measured ones
-and those of particle runs of the same scene.
+"""Arrival times of a scene's gauges from the shallow-water model (the model the flumes'
+source papers use; mpsframe/report/shallow_water.py: 1D for a 2D scene, 2D in plan for
+a 3D one), beside the measured ones and those of particle runs of the same scene.
 
-For each Manning n (default: 0 and the config's own friction n) the channel of the
-config is run to ``--t-end`` at each ``--dx``; arrivals use the report's definition
-(the config's report.gauge_threshold_m, a rise).  ``--run`` adds the gauges.csv of
-finished or stopped runs.  Prints a table and writes JSON.
+For each Manning n (default: 0 and the config's own friction n) the plan of the config
+is run to ``--t-end`` at each ``--dx``; arrivals use the report's definition (the
+config's report keys: threshold, h(0), a rise where the measured depth rises).
+``--variant`` adds a group of ``--set`` overrides (';'-separated) run beside the
+config as given; ``--run`` adds the gauges.csv of finished or stopped runs.  Prints a
+table and writes JSON.
 
     python tools/swe_reference.py configs/cadam2d.yaml --run RUN_DIR --out swe.json
 """
@@ -20,7 +22,7 @@ import numpy as np
 from mpsframe import references
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.report.metrics import compare_gauge
-from mpsframe.report.shallow_water import profile_from_config, simulate
+from mpsframe.report.shallow_water import grid_from_config, simulate
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
 
@@ -35,6 +37,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=float, nargs="+", help="Manning n values (default: 0 and the config's)")
     ap.add_argument("--dx", type=float, nargs="+", default=[0.05, 0.02], help="cell widths, m")
     ap.add_argument("--t-end", type=float, default=10.0)
+    ap.add_argument("--variant", action="append", default=[], help="';'-separated overrides of one variant")
     ap.add_argument("--run", type=Path, action="append", default=[], help="a run directory of the same scene")
     ap.add_argument("--out", default="swe_reference.json")
     args = ap.parse_args(argv)
@@ -47,7 +50,9 @@ def main(argv=None) -> int:
     measured = {}
     for gauge in gauges:
         if gauge.reference:
-            measured[gauge.name] = references.load_gauge_reference(gauge.reference)
+            info = references.gauge_reference_info(gauge.reference)
+            drop = rep.drop_leading_zeros and info.leading_zeros_not_recorded
+            measured[gauge.name] = references.load_gauge_reference(gauge.reference, drop_leading_zeros=drop)
 
     def arrivals(t, series) -> dict[str, float | None]:
         out = {}
@@ -59,25 +64,35 @@ def main(argv=None) -> int:
             out[f"{gauge.name}_measured"] = m.arrival_meas_s
         return out
 
+    variants = [[]] + [v.split(";") for v in args.variant]
     rows = []
-    for n in n_values:
-        for dx in args.dx:
-            t0 = time.perf_counter()
-            t, h = simulate(profile_from_config(cfg, dx), g, n, args.t_end, [gg.position[0] for gg in gauges])
-            rows.append({"model": f"SWE n={n:g} dx={dx:g}", "n": n, "dx": dx, "wall_s": time.perf_counter() - t0,
-                         "arrival_s": arrivals(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})})
+    for k_var, overrides in enumerate(variants):
+        scene_cfg = resolve_file(args.config, overrides).config
+        for n in n_values:
+            for dx in args.dx:
+                t0 = time.perf_counter()
+                t, h = simulate(grid_from_config(scene_cfg, dx), g, n, args.t_end, [gg.position for gg in gauges])
+                rows.append({"model": f"SWE v{k_var} n={n:g} dx={dx:g}", "variant": k_var, "n": n, "dx": dx,
+                             "wall_s": time.perf_counter() - t0,
+                             "arrival_s": arrivals(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})})
+                print(f"done: {rows[-1]['model']}: {rows[-1]['wall_s']:.1f} s", flush=True)
     for run_dir in args.run:
         t, series = run_gauges(run_dir)
         rows.append({"model": f"run {run_dir.name}", "run": str(run_dir), "arrival_s": arrivals(t, series)})
     names = [gg.name for gg in gauges]
-    meas = {name: rows[0]["arrival_s"][f"{name}_measured"] for name in names}
-    fmt = lambda v: f"{v:8.2f}" if v is not None else f"{'-':>8}"  # noqa: E731
-    print(f"{args.config.name}: arrival (s) at h > {rep.gauge_threshold_m:g} m")
-    print(f"{'model':<36}" + "".join(f"{name:>8}" for name in names))
-    print(f"{'measured':<36}" + "".join(fmt(meas[name]) for name in names))
+    def cell(a: dict, name: str) -> str:
+        sim, meas = a[name], a[f"{name}_measured"]
+        if sim is None:
+            return f"{'-':>14}"
+        return f"{sim:7.2f} ({sim - meas:+5.2f})" if meas is not None else f"{sim:7.2f}{'':>7}"
+
+    print(f"{args.config.name}: arrival (s) where h first departs {rep.gauge_threshold_m:g} m from the "
+          "model's h(0), and its error against the measured arrival by the same rule")
+    print(f"{'model':<36}" + "".join(f"{name:>15}" for name in names))
     for r in rows:
-        print(f"{r['model']:<36}" + "".join(fmt(r["arrival_s"][name]) for name in names))
-    return finish([], args.out, {"config": str(args.config), "threshold_m": rep.gauge_threshold_m,
+        meas = "".join(f"{r['arrival_s'][f'{n}_measured'] or float('nan'):7.2f}" for n in names)
+        print(f"{r['model']:<36}" + "".join(f"{cell(r['arrival_s'], n):>15}" for n in names) + f"   measured: {meas}")
+    return finish(variants, args.out, {"config": str(args.config), "threshold_m": rep.gauge_threshold_m,
                                  "gravity": g, "measured_arrival_s": meas, "rows": rows})
 
 

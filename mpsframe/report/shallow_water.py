@@ -1,17 +1,20 @@
-"""A one-dimensional shallow-water reference for a 2D scene: the de Saint-Venant model that
-the flume's source papers use, so the particle solution's gauges can be set beside it.
+"""A shallow-water reference for a scene: the depth-averaged (de Saint-Venant) model that
+the flumes' source papers use, over the scene's own plan — 1D along x for a 2D scene,
+2D in (x, y) for a 3D one — so the particle solution's gauges can be set beside it.
 
-    h_t + (h u)_x = 0
-    (h u)_t + (h u^2 + g h^2 / 2)_x = -g h z_x - g n^2 |u| u / h^(1/3)
+    h_t + div(h u) = 0
+    (h u)_t + div(h u u + g h^2 / 2 I) = -g h grad z - g n^2 |u| u / h^(1/3)
 
 with h the depth (m), u the depth-averaged velocity (m/s), z the bed (m) and n Manning's
-coefficient (s m^-1/3).  Finite volumes, first order in space and time: the HLL flux on
-the hydrostatic reconstruction of Audusse et al. (2004, SIAM J. Sci. Comput.
-25:2050-2065), which keeps a lake at rest over any bed at rest and depths non-negative;
-reflecting walls at both ends; the friction term applied implicitly, as the particle
-model's Manning stage does (mpsframe/core/bed_friction.py).  It knows nothing of
-vertical accelerations, so it answers for a wave's travel, not for splash or a plunging
-overflow.
+coefficient (s m^-1/3).  Finite volumes on a uniform grid, first order in space and
+time, fluxes in x and y from the same state: HLL on the hydrostatic reconstruction of
+Audusse et al. (2004, SIAM J. Sci. Comput. 25:2050-2065), which keeps a lake at rest
+over any bed at rest and depths non-negative; the tangential momentum upwinded with the
+mass flux; friction applied implicitly, as the particle model's Manning stage does
+(mpsframe/core/bed_friction.py).  Columns that are solid to the top of the domain are
+walls (reflecting faces); open columns just outside a ``remove_outside`` domain drain,
+as the particle scene removes what leaves.  The model knows nothing of vertical
+accelerations: it answers for a wave's travel, not for splash or a plunging overflow.
 """
 from __future__ import annotations
 
@@ -19,103 +22,182 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mpsframe.geometry.sdf import scene_distance
+
 DRY_M = 1e-6  # depth below which a cell holds no momentum, m
 
 
 @dataclass
-class ChannelProfile:
-    """Cell centres x (m), bed z (m) and initial depth h (m) of a channel at rest."""
+class PlanGrid:
+    """Cell centres along each plan axis (m), the bed z (m) and initial depth h (m) of
+    every cell (shape (nx, ny); ny = 1 for a channel), which cells are walls, and which
+    drain (water there leaves the scene)."""
 
-    x: np.ndarray
+    axes: tuple[np.ndarray, ...]
     bed: np.ndarray
     depth: np.ndarray
+    wall: np.ndarray
+    drain: np.ndarray
 
     @property
-    def dx(self) -> float:
-        return float(self.x[1] - self.x[0])
+    def spacing(self) -> tuple[float, ...]:
+        return tuple(float(a[1] - a[0]) for a in self.axes)
+
+    def cell_of(self, position) -> tuple[int, int]:
+        idx = []
+        for a, d, p in zip(self.axes, self.spacing, position):
+            idx.append(min(max(int((p - (a[0] - 0.5 * d)) / d), 0), a.size - 1))
+        return (idx[0], idx[1] if len(idx) > 1 else 0)
 
 
-def profile_from_config(cfg, dx: float) -> ChannelProfile:
-    """The channel of a 2D scene: between the walls of its tank (or its domain), its bed
-    the highest of its bed profiles (flat beyond their ends, as in the particle scene),
-    filled from its fluid boxes at rest (a box's water stands at its top wherever the
-    bed is below).  Refuses scenes it cannot read as a channel."""
+def channel(x: np.ndarray, bed: np.ndarray, depth: np.ndarray) -> PlanGrid:
+    """A 1D channel between walls from its cell centres x, bed and depth (m)."""
+    shape = (x.size, 1)
+    return PlanGrid(axes=(np.asarray(x, float),), bed=np.reshape(bed, shape).astype(float),
+                    depth=np.reshape(depth, shape).astype(float), wall=np.zeros(shape, bool),
+                    drain=np.zeros(shape, bool))
+
+
+def grid_from_config(cfg, dx: float) -> PlanGrid:
+    """The plan of a scene on cells of width ``dx`` (m), one ring of cells beyond its
+    domain: the bed of each column is the lowest point above the solids (to 1e-6 m),
+    a column solid to the domain's top is a wall, and the fluid boxes stand at their
+    tops wherever the bed is below."""
     scene = cfg.scene
-    if scene.dimension != 2:
-        raise ValueError("the shallow-water reference reads 2D scenes only")
-    tanks = [s for s in scene.solids if s.type == "tank"]
-    beds = [s for s in scene.solids if s.type == "bed_profile"]
-    others = [s.type for s in scene.solids if s.type not in ("tank", "bed_profile")]
-    if others:
-        raise ValueError(f"scene.solids: a {others[0]!r} solid is not a channel bed")
-    lo = tanks[0].min if tanks else scene.domain.min
-    hi = tanks[0].max if tanks else scene.domain.max
-    n_cells = max(int(round((hi[0] - lo[0]) / dx)), 2)
-    x = lo[0] + (np.arange(n_cells) + 0.5) * (hi[0] - lo[0]) / n_cells
-    bed = np.full(n_cells, float(lo[1]))
-    for b in beds:
-        px, pz = np.array(b.points, float).T
-        bed = np.maximum(bed, np.interp(x, px, pz))
-    depth = np.zeros(n_cells)
+    gravity = np.asarray(cfg.physics.gravity, float)
+    if np.any(gravity[:-1] != 0) or gravity[-1] >= 0:
+        raise ValueError(f"needs gravity along the last axis, pointing down (physics.gravity is {gravity.tolist()})")
+    lo, hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)
+    plan = scene.dimension - 1
+    axes = []
+    for d in range(plan):
+        n = max(int(round((hi[d] - lo[d]) / dx)), 2)
+        step = (hi[d] - lo[d]) / n
+        axes.append(lo[d] + (np.arange(-1, n + 1) + 0.5) * step)
+    mesh = np.meshgrid(*axes, indexing="ij")
+    cols = np.stack([m.ravel() for m in mesh], axis=1)
+    shape = mesh[0].shape if plan == 2 else (axes[0].size, 1)
+    z_lo, z_hi = lo[-1], hi[-1]
+
+    def open_at(z):
+        return scene_distance(scene.solids, np.column_stack([cols, z])) > 0.0
+
+    # a column is a wall if it is solid just below the domain's top; otherwise its bed is
+    # where solid gives way to open (one crossing: the scenes have no overhangs)
+    above = np.full(cols.shape[0], z_hi - 1e-3 * (z_hi - z_lo))
+    wall = ~open_at(above)
+    below = np.full(cols.shape[0], z_lo)
+    while np.max(above - below) > 1e-6:  # m
+        mid = 0.5 * (below + above)
+        o = open_at(mid)
+        above, below = np.where(o, mid, above), np.where(o, below, mid)
+    bed = np.where(wall, z_hi, above)
+    depth = np.zeros(cols.shape[0])
     for block in scene.fluid:
-        if getattr(block, "velocity", None):
+        if block.velocity is not None and np.any(block.velocity):
             raise ValueError("scene.fluid: a block with an initial velocity is not at rest")
-        inside = (x >= block.min[0]) & (x <= block.max[0]) & (bed >= block.min[1] - 1e-12)
-        depth = np.where(inside, np.maximum(depth, block.max[1] - bed), depth)
-    return ChannelProfile(x=x, bed=bed, depth=np.maximum(depth, 0.0))
+        inside = np.all((cols >= np.asarray(block.min[:plan])) & (cols <= np.asarray(block.max[:plan])), axis=1)
+        inside &= ~wall & (bed >= block.min[-1] - 1e-9)
+        depth = np.where(inside, np.maximum(depth, block.max[-1] - bed), depth)
+    outside = np.any((cols < lo[:plan]) | (cols > hi[:plan]), axis=1)
+    drain = outside & ~wall & bool(scene.domain.remove_outside)
+    wall |= outside & ~drain
+    depth[wall | drain] = 0.0
+    r = lambda a: a.reshape(shape)  # noqa: E731
+    return PlanGrid(axes=tuple(axes), bed=r(bed), depth=r(np.maximum(depth, 0.0)), wall=r(wall), drain=r(drain))
 
 
-def _hll_step(h, q, bed, g, dx, cfl):
-    """Advance (h, q = h u) by one stable step; returns (h, q, dt).  Ghost cells mirror the
-    end cells with the velocity reversed (walls)."""
-    hg = np.concatenate(([h[0]], h, [h[-1]]))
-    qg = np.concatenate(([-q[0]], q, [-q[-1]]))
-    zg = np.concatenate(([bed[0]], bed, [bed[-1]]))
-    u = np.where(hg > DRY_M, qg / np.maximum(hg, DRY_M), 0.0)
-    speed = np.max(np.abs(u) + np.sqrt(g * hg))
-    dt = cfl * dx / max(speed, 1e-9)
-    hl, hr, ul, ur, zl, zr = hg[:-1], hg[1:], u[:-1], u[1:], zg[:-1], zg[1:]
-    zf = np.maximum(zl, zr)  # hydrostatic reconstruction at each face (Audusse et al. 2004)
-    hls = np.maximum(0.0, hl + zl - zf)
-    hrs = np.maximum(0.0, hr + zr - zf)
+def _face_fluxes(h, un, ut, z, wall, g, axis):
+    """HLL fluxes (mass, normal and tangential momentum) through the faces between
+    neighbours along ``axis``, and the hydrostatic-reconstruction terms of the cells on
+    each side.  A wall neighbour is the mirror of its open neighbour."""
+    take = lambda a, s: np.take(a, np.arange(s, a.shape[axis] - 1 + s), axis=axis)  # noqa: E731
+    hl, hr, ul, ur, tl, tr, zl, zr = (take(a, s) for a in (h, un, ut, z) for s in (0, 1))
+    wl, wr = take(wall, 0), take(wall, 1)
+    hl, ul, tl, zl = np.where(wl, hr, hl), np.where(wl, -ur, ul), np.where(wl, tr, tl), np.where(wl, zr, zl)
+    hr, ur, tr, zr = np.where(wr, hl, hr), np.where(wr, -ul, ur), np.where(wr, tl, tr), np.where(wr, zl, zr)
+    zf = np.maximum(zl, zr)
+    hls, hrs = np.maximum(0.0, hl + zl - zf), np.maximum(0.0, hr + zr - zf)
     cl, cr = np.sqrt(g * hls), np.sqrt(g * hrs)
-    sl = np.minimum(ul - cl, ur - cr)
-    sr = np.maximum(ul + cl, ur + cr)
-    fl_h, fr_h = hls * ul, hrs * ur
-    fl_q, fr_q = hls * ul * ul + 0.5 * g * hls * hls, hrs * ur * ur + 0.5 * g * hrs * hrs
+    sl, sr = np.minimum(ul - cl, ur - cr), np.maximum(ul + cl, ur + cr)
     span = np.maximum(sr - sl, 1e-12)
-    f_h = np.where(sl >= 0, fl_h, np.where(sr <= 0, fr_h, (sr * fl_h - sl * fr_h + sl * sr * (hrs - hls)) / span))
-    f_q = np.where(sl >= 0, fl_q, np.where(sr <= 0, fr_q,
-                                            (sr * fl_q - sl * fr_q + sl * sr * (hrs * ur - hls * ul)) / span))
-    # the bed slope enters as the pressure difference between a cell's own depth and its
-    # reconstructed depth at each face
-    src_left_face = 0.5 * g * (hr * hr - hrs * hrs)[:-1]   # cell k, its left face
-    src_right_face = 0.5 * g * (hl * hl - hls * hls)[1:]   # cell k, its right face
-    h = h - dt / dx * (f_h[1:] - f_h[:-1])
-    q = q - dt / dx * (f_q[1:] + src_right_face - f_q[:-1] - src_left_face)
-    h = np.maximum(h, 0.0)
-    q = np.where(h > DRY_M, q, 0.0)
-    return h, q, dt
+
+    def hll(fl, fr, ql, qr):
+        return np.where(sl >= 0, fl, np.where(sr <= 0, fr, (sr * fl - sl * fr + sl * sr * (qr - ql)) / span))
+
+    f_h = hll(hls * ul, hrs * ur, hls, hrs)
+    f_n = hll(hls * ul * ul + 0.5 * g * hls * hls, hrs * ur * ur + 0.5 * g * hrs * hrs, hls * ul, hrs * ur)
+    f_t = f_h * np.where(f_h >= 0, tl, tr)
+    both = wl & wr
+    f_h, f_n, f_t = (np.where(both, 0.0, f) for f in (f_h, f_n, f_t))
+    # the cell's own depth against its reconstructed one: the bed's slope, face by face
+    src_l = np.where(both, 0.0, 0.5 * g * (hl * hl - hls * hls))  # for the cell left of the face
+    src_r = np.where(both, 0.0, 0.5 * g * (hr * hr - hrs * hrs))  # for the cell right of it
+    return f_h, f_n, f_t, src_l, src_r
 
 
-def simulate(profile: ChannelProfile, g: float, manning: float, t_end: float,
-             gauges_x: list[float], sample_s: float = 0.01, cfl: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
-    """Depth (m) at each gauge position every ``sample_s`` up to ``t_end`` (s): returns
-    (t [k], h [k, gauges]).  ``g`` (m/s^2) > 0; ``manning`` = 0 for a frictionless bed."""
-    h = profile.depth.astype(float).copy()
-    q = np.zeros_like(h)
-    left_wall = profile.x[0] - 0.5 * profile.dx
-    cells = [min(max(int((gx - left_wall) / profile.dx), 0), h.size - 1) for gx in gauges_x]
+def _divergence(flux, axis, n):
+    """Out minus in through each cell's two faces along ``axis``, for the n - 2 cells
+    inside the ring of ``n`` (the faces' array has n - 1 entries along ``axis``)."""
+    return np.take(flux, np.arange(1, n - 1), axis=axis) - np.take(flux, np.arange(0, n - 2), axis=axis)
+
+
+def _step(h, qx, qy, grid, g, cfl):
+    """One stable step of (h, qx, qy); returns them and dt (s).  The grid is wrapped in a
+    ring of wall cells, so its edges reflect."""
+    open_ = ~grid.wall
+    u = np.where(h > DRY_M, qx / np.maximum(h, DRY_M), 0.0)
+    v = np.where(h > DRY_M, qy / np.maximum(h, DRY_M), 0.0)
+    c = np.sqrt(g * h)
+    spacing = grid.spacing
+    rate = np.max((np.abs(u) + c)[open_]) / spacing[0]
+    if len(spacing) > 1:
+        rate += np.max((np.abs(v) + c)[open_]) / spacing[1]
+    dt = cfl / max(rate, 1e-9)
+    ring = lambda a, fill=0.0: np.pad(a, 1, constant_values=fill)  # noqa: E731
+    hp, up, vp, zp, wp = ring(h), ring(u), ring(v), ring(grid.bed), ring(grid.wall, True)
+    dh, dqx, dqy = np.zeros_like(h), np.zeros_like(h), np.zeros_like(h)
+    for axis, (un, ut, dn, dtn) in enumerate([(up, vp, dqx, dqy), (vp, up, dqy, dqx)][:len(spacing)]):
+        n = hp.shape[axis]
+        f_h, f_n, f_t, src_l, src_r = _face_fluxes(hp, un, ut, zp, wp, g, axis)
+        across = [slice(1, -1), slice(1, -1)]
+        across[axis] = slice(None)
+        across = tuple(across)  # the ring's cells beside the grid carry no faces along axis
+        k = dt / spacing[axis]
+        dh -= k * _divergence(f_h[across], axis, n)
+        dtn -= k * _divergence(f_t[across], axis, n)
+        # normal momentum: flux plus the reconstruction term on each side of each face
+        right_face = np.take(src_l[across], np.arange(1, n - 1), axis=axis)
+        left_face = np.take(src_r[across], np.arange(0, n - 2), axis=axis)
+        dn -= k * (_divergence(f_n[across], axis, n) + right_face - left_face)
+    h = np.where(open_, np.maximum(h + dh, 0.0), 0.0)
+    wet = h > DRY_M
+    qx = np.where(wet & open_, qx + dqx, 0.0)
+    qy = np.where(wet & open_, qy + dqy, 0.0) if len(spacing) > 1 else qy
+    drain = grid.drain
+    h, qx, qy = np.where(drain, 0.0, h), np.where(drain, 0.0, qx), np.where(drain, 0.0, qy)
+    return h, qx, qy, dt
+
+
+def simulate(grid: PlanGrid, g: float, manning: float, t_end: float, gauges: list,
+             sample_s: float = 0.01, cfl: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
+    """Depth (m) at each gauge's plan position every ``sample_s`` up to ``t_end`` (s):
+    returns (t [k], h [k, gauges]).  ``g`` (m/s^2) > 0; ``manning`` 0 for a smooth bed."""
+    h = grid.depth.astype(float).copy()
+    qx, qy = np.zeros_like(h), np.zeros_like(h)
+    cells = tuple(np.array(ix) for ix in zip(*[grid.cell_of(np.atleast_1d(p)) for p in gauges]))
     times = np.arange(0.0, t_end + 0.5 * sample_s, sample_s)
-    out = np.empty((times.size, len(cells)))
+    out = np.empty((times.size, len(gauges)))
     out[0] = h[cells]
     t, k = 0.0, 1
     k_fric = g * manning * manning
     while k < times.size:
-        h, q, dt = _hll_step(h, q, profile.bed, g, profile.dx, cfl)
+        h, qx, qy, dt = _step(h, qx, qy, grid, g, cfl)
         if k_fric > 0.0:
             hh = np.maximum(h, DRY_M)
-            q = q / (1.0 + dt * k_fric * np.abs(q / hh) / hh ** (4.0 / 3.0))
+            speed = np.hypot(qx, qy) / hh
+            factor = 1.0 / (1.0 + dt * k_fric * speed / hh ** (4.0 / 3.0))
+            qx, qy = qx * factor, qy * factor
         t += dt
         while k < times.size and times[k] <= t:
             out[k] = h[cells]

@@ -1,6 +1,8 @@
-"""The 1D shallow-water reference (report.shallow_water): Ritter's exact dry-bed dam break,
-a lake at rest over the sill stays at rest, friction slows the front, and the channel
-read from configs/cadam2d.yaml is the flume of its comments."""
+"""The shallow-water reference (report.shallow_water): Ritter's exact dry-bed dam break,
+a lake at rest over the sill (1D) and in the building's basin (2D) stays at rest,
+friction slows the front, a channel gives the same wave along x and along y as in 1D,
+and the plans read from configs/cadam2d.yaml and building3d.yaml are those of their
+comments."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,7 +11,7 @@ import numpy as np
 import pytest
 
 from mpsframe.assembly.resolve import resolve_file
-from mpsframe.report.shallow_water import ChannelProfile, profile_from_config, simulate
+from mpsframe.report.shallow_water import PlanGrid, channel, grid_from_config, simulate
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 G = 9.81
@@ -18,7 +20,7 @@ G = 9.81
 def dam(length=20.0, x_gate=10.0, h0=0.5, dx=0.01, bed=None):
     x = (np.arange(int(round(length / dx))) + 0.5) * dx
     z = np.zeros_like(x) if bed is None else bed(x)
-    return ChannelProfile(x=x, bed=z, depth=np.where(x < x_gate, h0, 0.0))
+    return channel(x, z, np.where(x < x_gate, h0, 0.0))
 
 
 def ritter_depth(x, t, x_gate, h0):
@@ -30,14 +32,15 @@ def ritter_depth(x, t, x_gate, h0):
 
 def test_ritter_dry_bed_dam_break():
     p = dam()
-    t, h = simulate(p, G, 0.0, 1.0, list(p.x), sample_s=0.5)
-    exact = ritter_depth(p.x, 1.0, 10.0, 0.5)
+    x = p.axes[0]
+    t, h = simulate(p, G, 0.0, 1.0, list(x), sample_s=0.5)
+    exact = ritter_depth(x, 1.0, 10.0, 0.5)
     err = np.abs(h[-1] - exact)
     assert err.mean() < 0.003 * 0.5, err.mean()  # mean error under 0.3 % of h0
     # where the depth passes the reports' arrival threshold (0.01 m), within 2 % of the
     # exact place (the first-order scheme smears the thinner tip: 11 % behind at 1e-4 m)
-    front = p.x[np.flatnonzero(h[-1] > 0.01).max()] - 10.0
-    exact_front = p.x[np.flatnonzero(exact > 0.01).max()] - 10.0
+    front = x[np.flatnonzero(h[-1] > 0.01).max()] - 10.0
+    exact_front = x[np.flatnonzero(exact > 0.01).max()] - 10.0
     assert abs(front / exact_front - 1.0) < 0.02, (front, exact_front)
     # mass is kept to round-off (walls at both ends, no outflow)
     assert abs(h[-1].sum() - h[0].sum()) < 1e-9 * h[0].sum()
@@ -47,7 +50,7 @@ def test_lake_at_rest_over_the_sill_stays_at_rest():
     sill = lambda x: np.clip(0.4 - np.abs(x - 10.0) * 0.4 / 3.0, 0.0, None)  # noqa: E731
     x = (np.arange(2000) + 0.5) * 0.01
     z = sill(x)
-    p = ChannelProfile(x=x, bed=z, depth=np.maximum(0.3 - z, 0.0))  # the apex stands dry
+    p = channel(x, z, np.maximum(0.3 - z, 0.0))  # the apex stands dry
     _, h = simulate(p, G, 0.0125, 2.0, list(x), sample_s=1.0)
     assert np.max(np.abs(h[-1] - h[0])) < 1e-12
 
@@ -62,19 +65,57 @@ def test_manning_friction_slows_the_front():
     assert arrival[0.0] < arrival[0.0125] < arrival[0.03], arrival
 
 
+def test_a_channel_in_2d_carries_the_1d_wave_along_either_axis():
+    x = (np.arange(400) + 0.5) * 0.05
+    depth = np.where(x < 10.0, 0.5, 0.0)
+    _, h1 = simulate(channel(x, np.zeros_like(x), depth), G, 0.0125, 1.5, [[12.0], [14.0]])
+    y = (np.arange(6) - 0.5) * 10.0  # four open cells between two wall rows, wide: the
+    # 2D time step also counts the cross direction, here by 0.5 %
+    wall = np.zeros((x.size, y.size), bool)
+    wall[:, [0, -1]] = True
+    along_x = PlanGrid(axes=(x, y), bed=np.zeros(wall.shape), depth=np.where(wall, 0.0, depth[:, None]),
+                       wall=wall, drain=np.zeros_like(wall))
+    _, hx = simulate(along_x, G, 0.0125, 1.5, [[12.0, 15.0], [14.0, 5.0]])
+    along_y = PlanGrid(axes=(y, x), bed=along_x.bed.T, depth=along_x.depth.T, wall=wall.T, drain=along_x.drain.T)
+    _, hy = simulate(along_y, G, 0.0125, 1.5, [[15.0, 12.0], [5.0, 14.0]])
+    assert h1[-1].max() > 0.05  # the wave is there
+    assert np.allclose(hx, hy, rtol=0, atol=1e-12)  # the axes are treated alike
+    # as close as the 1D solution with its dt cut by 0.5 % (1.7 % of the peak, at the
+    # front's sample); nothing moves across the channel
+    assert np.abs(hx - h1).max() < 0.02 * h1.max(), np.abs(hx - h1).max()
+
+
 def test_cadam_channel_from_the_config():
     cfg = resolve_file(CONFIGS / "cadam2d.yaml").config
-    p = profile_from_config(cfg, 0.05)
-    assert p.x[0] == pytest.approx(0.025) and p.x[-1] == pytest.approx(37.975)
-    at = lambda xq: int(np.argmin(np.abs(p.x - xq)))  # noqa: E731
-    assert p.depth[at(10.0)] == pytest.approx(0.75)      # reservoir
+    p = grid_from_config(cfg, 0.05)
+    x = p.axes[0]
+    assert x[1] == pytest.approx(0.025) and x[-2] == pytest.approx(37.975)  # and one ring cell each side
+    assert p.wall[[0, -1], 0].all() and not p.wall[1:-1].any() and not p.drain.any()  # the end walls
+    at = lambda xq: (p.cell_of([xq])[0], 0)  # noqa: E731
+    assert p.depth[at(10.0)] == pytest.approx(0.75, abs=1e-5)  # reservoir
     assert p.depth[at(20.0)] == 0.0                       # dry bed below the gate
     assert p.bed[at(28.5)] == pytest.approx(0.4, abs=0.01)  # sill apex
-    assert p.depth[at(35.0)] == pytest.approx(0.15)      # pool
+    assert p.depth[at(35.0)] == pytest.approx(0.15, abs=1e-5)  # pool
     assert p.depth[at(29.0)] == 0.0                       # the sill's lee above the pool
 
 
-def test_refuses_a_3d_scene():
+def test_building_plan_from_the_config_and_its_lake_at_rest():
     cfg = resolve_file(CONFIGS / "building3d.yaml", ["numerics.l0=0.1"]).config
-    with pytest.raises(ValueError, match="2D"):
-        profile_from_config(cfg, 0.05)
+    p = grid_from_config(cfg, 0.1)
+    cell = p.cell_of
+    assert p.depth[cell([-3.0, 0.0])] == pytest.approx(0.40, abs=1e-5)  # reservoir
+    assert p.wall[cell([-0.4, 1.0])] and not p.wall[cell([-0.4, 0.0])]  # dam wall, gate open
+    assert p.wall[cell([3.8, 0.22])]                                     # inside the building
+    assert p.bed[cell([2.0, 1.75])] > 0.1 and p.bed[cell([2.0, 0.0])] == pytest.approx(0.0, abs=1e-3)  # side strip
+    assert p.drain[cell([12.05, 0.0])] and p.depth[cell([2.0, 0.0])] == pytest.approx(0.02, abs=1e-5)  # open outlet; wet bed
+    # water at rest at 0.1 m over the strips and around the building stays there
+    still = PlanGrid(axes=p.axes, bed=p.bed, depth=np.where(p.wall | p.drain, 0.0, np.maximum(0.1 - p.bed, 0.0)),
+                     wall=p.wall | p.drain, drain=np.zeros_like(p.drain))
+    _, h = simulate(still, G, 0.01, 0.5, [[2.0, 1.75], [3.0, 0.2], [-3.0, 0.0]], sample_s=0.25)
+    assert np.abs(h - h[0]).max() < 1e-12
+
+
+def test_refuses_a_scene_without_downward_gravity_along_the_last_axis():
+    cfg = resolve_file(CONFIGS / "collapse2d.yaml", ["physics.gravity=[9.8, 0.0]"]).config
+    with pytest.raises(ValueError, match="gravity"):
+        grid_from_config(cfg, 0.05)
