@@ -22,7 +22,7 @@ import numpy as np
 from mpsframe import references
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.report.metrics import compare_gauge
-from mpsframe.report.shallow_water import grid_from_config, simulate
+from mpsframe.report.shallow_water import grid_from_scene, simulate
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
 
@@ -71,7 +71,8 @@ def main(argv=None) -> int:
         for n in n_values:
             for dx in args.dx:
                 t0 = time.perf_counter()
-                t, h = simulate(grid_from_config(scene_cfg, dx), g, n, args.t_end, [gg.position for gg in gauges])
+                grid = grid_from_scene(scene_cfg.scene, scene_cfg.physics.gravity, dx)
+                t, h = simulate(grid, g, n, args.t_end, [gg.position for gg in gauges])
                 rows.append({"model": f"SWE v{k_var} n={n:g} dx={dx:g}", "variant": k_var, "n": n, "dx": dx,
                              "wall_s": time.perf_counter() - t0,
                              "arrival_s": arrivals(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})})
@@ -80,6 +81,7 @@ def main(argv=None) -> int:
         t, series = run_gauges(run_dir)
         rows.append({"model": f"run {run_dir.name}", "run": str(run_dir), "arrival_s": arrivals(t, series)})
     names = [gg.name for gg in gauges]
+
     def cell(a: dict, name: str) -> str:
         sim, meas = a[name], a[f"{name}_measured"]
         if sim is None:

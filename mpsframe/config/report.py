@@ -36,6 +36,18 @@ class SpeedMapConfig(BaseModel):
         return v
 
 
+class ShallowWaterConfig(BaseModel):
+    """The depth-averaged (de Saint-Venant) model of the run's scene, drawn beside its
+    gauges (mpsframe/report/shallow_water.py)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    manning: float | None = Field(
+        None, ge=0.0, le=0.1, description="Manning n, s m^-1/3; None = the run's manning friction n, else 0"
+    )
+    cell_m: float = Field(0.05, gt=0.0, description="cell width of the model's grid, m")
+
+
 class ReportConfig(BaseModel):
     """Figures and gauge metrics of ``mpsframe report`` (see mpsframe/report/)."""
 
@@ -78,6 +90,9 @@ class ReportConfig(BaseModel):
     )
     drop_leading_zeros: bool = Field(
         True, description="drop leading zeros of references whose zeros mean 'not recorded' (isolated-building case)"
+    )
+    shallow_water: ShallowWaterConfig | None = Field(
+        None, description="draw the shallow-water model of the scene beside the gauges; None = not drawn"
     )
     dpi: int = Field(120, ge=30, le=600, description="PNG resolution, dots per inch")
 

@@ -14,8 +14,9 @@ from typing import Callable, Iterable
 import numpy as np
 
 from mpsframe import references
+from mpsframe.config.models import Scene
 from mpsframe.config.report import SpeedMapConfig
-from mpsframe.report import estimators, figures
+from mpsframe.report import estimators, figures, shallow_water
 from mpsframe.report.metrics import GaugeMetrics, compare_gauge, metrics_markdown, write_metrics_csv
 from mpsframe.report.rundir import RunDir, SnapshotEntry, open_run_dir
 
@@ -39,6 +40,7 @@ class _Report:
         self.result = ReportResult(out_dir=out, partial=run.status.partial)
         self.captions: list[tuple[str, str]] = []
         self.datasets: list[str] = []
+        self.shallow_water: tuple[str, list[GaugeMetrics]] | None = None  # (label, metrics per gauge)
         st = run.status
         tag = f" [PARTIAL: t = {st.t_reached:.2f} s of {st.end_time:.2f} s]" if st.partial and \
             st.t_reached is not None and st.end_time is not None else (" [PARTIAL record]" if st.partial else "")
@@ -103,6 +105,8 @@ def _gauge_part(rep: _Report) -> None:
     specs = {str(g.get("name")): g for g in run.gauge_specs if isinstance(g, dict)}
     for missing in sorted(set(specs) - set(run.gauge_h)):
         rep.log(f"note: gauge {missing!r} is in the config but not in gauges.csv.")
+    swe = _shallow_water_gauges(rep, list(run.gauge_h))
+    swe_rows: list[GaugeMetrics] = []
     series: list[figures.GaugeSeries] = []
     for name, h in run.gauge_h.items():
         spec = specs.get(name, {})
@@ -127,9 +131,19 @@ def _gauge_part(rep: _Report) -> None:
         if info is not None:
             label = f"{info.label} [{rep.cite(info.dataset)}]"
         keep = np.isfinite(h)
+        t_ref = h_ref = None
+        if swe is not None:
+            t_ref, h_ref = swe[1], swe[2][name]
+            swe_rows.append(compare_gauge(name, *_until(t_ref, h_ref, cfg.metrics_until_s), t_m, h_m,
+                                          reference=info.spec if info else None, threshold=cfg.gauge_threshold_m,
+                                          persist_s=cfg.arrival_persist_s, initial_window_s=cfg.initial_window_s,
+                                          arrival_tolerance_s=cfg.arrival_tolerance_s))
         series.append(figures.GaugeSeries(
             name=name, t_sim=run.gauge_t[keep], h_sim=h[keep], metrics=m, t_meas=t_meas, h_meas=h_meas,
-            meas_label=label, meas_nature=info.nature if info else None, where=_where(spec)))
+            meas_label=label, meas_nature=info.nature if info else None, where=_where(spec),
+            t_ref=t_ref, h_ref=h_ref, ref_label=swe[0] if swe is not None else None))
+    if swe is not None:
+        rep.shallow_water = (swe[0], swe_rows)
     path = rep.out / "gauges.png"
     figures.plot_gauges(path, series, rep.title, [references.citation(d) for d in rep.datasets],
                         run.status.t_reached, run.status.end_time, run.status.partial, cfg.dpi)
@@ -139,6 +153,34 @@ def _gauge_part(rep: _Report) -> None:
                     "; dotted lines mark the arrival times.")
     write_metrics_csv(rep.result.metrics, rep.out / "metrics.csv")
     rep.wrote(rep.out / "metrics.csv")
+
+
+def _shallow_water_gauges(rep: _Report, names: list[str]):
+    """(label, t, {gauge: h}) of the shallow-water model of the run's scene over the
+    simulated time (report.shallow_water), or None when not asked for or not possible."""
+    run, swe = rep.run, rep.run.report.shallow_water
+    if swe is None:
+        return None
+    try:
+        scene = Scene.model_validate(run.config.get("scene") or {})
+        gravity = (run.config.get("physics") or {}).get("gravity") or [0.0] * (scene.dimension - 1) + [-9.8]
+        friction = ((run.config.get("numerics") or {}).get("stages") or {}).get("friction") or {}
+        n = swe.manning if swe.manning is not None else float(friction.get("n", 0.0)) \
+            if friction.get("type") == "manning" else 0.0
+        grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m)
+    except (ValueError, TypeError) as exc:
+        rep.log(f"note: no shallow-water reference: {exc}")
+        return None
+    by_name = {g.name: g.position for g in scene.gauges}
+    missing = [name for name in names if name not in by_name]
+    if missing:
+        rep.log(f"note: no shallow-water reference: gauge {missing[0]!r} is not in the run's scene.")
+        return None
+    t_end = run.status.t_reached if run.status.t_reached is not None else float(run.gauge_t[-1])
+    t, h = shallow_water.simulate(grid, float(np.linalg.norm(gravity)), n, t_end, [by_name[k] for k in names])
+    rep.log(f"shallow-water reference: Manning n = {n:g}, cells of {swe.cell_m:g} m, 0-{t_end:g} s")
+    label = f"shallow water (n = {n:g}, {swe.cell_m:g} m cells)"
+    return label, t, {name: h[:, k] for k, name in enumerate(names)}
 
 
 def _where(spec: dict) -> str:
@@ -264,6 +306,11 @@ def _write_markdown(rep: _Report) -> None:
                   "divided by the measured peak. Errors are simulated − measured."
                   + (f" All metrics over t ≤ {cfg.metrics_until_s:g} s only (report.metrics_until_s)."
                      if cfg.metrics_until_s is not None else ""), ""]
+    if rep.shallow_water is not None:
+        label, rows = rep.shallow_water
+        lines += ["## Shallow-water reference", "",
+                  f"The depth-averaged model of this scene ({label}; mpsframe/report/shallow_water.py), "
+                  "judged like the run:", "", metrics_markdown(rows), ""]
     if rep.captions:
         lines += ["## Figures", ""] + [f"- `{name}` — {cap}" for name, cap in rep.captions] + [""]
     if rep.datasets:

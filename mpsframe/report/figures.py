@@ -34,6 +34,9 @@ class GaugeSeries:
     meas_label: str | None = None
     meas_nature: str | None = None  # "digitized" -> markers, "measured" -> line
     where: str = ""  # e.g. "x = 19.5 m, bed 0 m"
+    t_ref: np.ndarray | None = None  # a second model's h(t), e.g. the shallow-water reference
+    h_ref: np.ndarray | None = None
+    ref_label: str | None = None
 
 
 def _new(width: float, height: float) -> Figure:
@@ -66,6 +69,8 @@ def plot_gauges(path: Path, series: list[GaugeSeries], title: str, citations: li
                 ax.plot(s.t_meas, s.h_meas, "o", ms=2.5, mfc="none", color="k", label=s.meas_label)
             else:
                 ax.plot(s.t_meas, s.h_meas, "-", lw=0.9, color="k", label=s.meas_label)
+        if s.t_ref is not None:
+            ax.plot(s.t_ref, s.h_ref, "--", lw=0.9, color="tab:orange", label=s.ref_label)
         ax.plot(s.t_sim, s.h_sim, "-", lw=1.1, color="tab:blue", label="mpsframe (this run)")
         m = s.metrics
         if m.arrival_sim_s is not None:

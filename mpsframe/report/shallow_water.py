@@ -58,13 +58,13 @@ def channel(x: np.ndarray, bed: np.ndarray, depth: np.ndarray) -> PlanGrid:
                     drain=np.zeros(shape, bool))
 
 
-def grid_from_config(cfg, dx: float) -> PlanGrid:
-    """The plan of a scene on cells of width ``dx`` (m), one ring of cells beyond its
-    domain: the bed of each column is the lowest point above the solids (to 1e-6 m),
-    a column solid to the domain's top is a wall, and the fluid boxes stand at their
-    tops wherever the bed is below."""
-    scene = cfg.scene
-    gravity = np.asarray(cfg.physics.gravity, float)
+def grid_from_scene(scene, gravity, dx: float) -> PlanGrid:
+    """The plan of a scene (a validated ``scene:`` section) on cells of width ``dx`` (m),
+    one ring of cells beyond its domain: the bed of each column is the lowest point above
+    the solids (to 1e-6 m), a column solid to the domain's top is a wall, and the fluid
+    boxes stand at their tops wherever the bed is below.  ``gravity`` (m/s^2) must point
+    down the last axis."""
+    gravity = np.asarray(gravity, float)
     if np.any(gravity[:-1] != 0) or gravity[-1] >= 0:
         raise ValueError(f"needs gravity along the last axis, pointing down (physics.gravity is {gravity.tolist()})")
     lo, hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)

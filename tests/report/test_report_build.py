@@ -110,3 +110,45 @@ def test_removed_particles_are_reported(run2d):
     logs = []
     make_report(run2d, log=logs.append)
     assert any("3 fluid particle(s) left through an open domain boundary" in m for m in logs)
+
+
+def test_shallow_water_reference_beside_the_gauges(tmp_path):
+    """report.shallow_water draws the scene's depth-averaged model and judges it like the
+    run: fed with the model's own depths as 'the run', both arrivals agree."""
+    from pathlib import Path
+
+    from conftest import _write_common, _write_gauges
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.report.shallow_water import grid_from_scene, simulate
+
+    cfg = resolve_file(Path(__file__).resolve().parents[2] / "configs" / "cadam2d.yaml",
+                       ["run.end_time=6.0"]).config
+    config = cfg.model_dump(mode="json")
+    config["report"]["shallow_water"] = {"cell_m": 0.1}
+    run = tmp_path / "cadam_swe"
+    _write_common(run, config, "completed", 6.0, 6.0)
+    names = [g.name for g in cfg.scene.gauges]
+    grid = grid_from_scene(cfg.scene, cfg.physics.gravity, 0.1)
+    t, h = simulate(grid, 9.8, 0.0125, 6.0, [g.position for g in cfg.scene.gauges])
+    _write_gauges(run, t, {name: h[:, k] for k, name in enumerate(names)})
+    logs = []
+    res = make_report(run, log=logs.append)
+    assert any("shallow-water reference: Manning n = 0.0125" in m for m in logs)
+    md = (run / "report" / "metrics.md").read_text()
+    assert "## Shallow-water reference" in md and "n = 0.0125, 0.1 m cells" in md
+    swe_section = md.split("## Shallow-water reference")[1]
+    p1 = next(line for line in swe_section.splitlines() if line.startswith("| P1 |"))
+    run_p1 = next(m for m in res.metrics if m.gauge == "P1")
+    assert run_p1.arrival_sim_s == pytest.approx(1.09, abs=0.03)  # the model itself, as 'the run'
+    assert f"| {run_p1.arrival_sim_s:.2f} | 1.34 |" in p1
+    # without the key, no reference; with a scene the model cannot take, a note instead
+    config["report"]["shallow_water"] = None
+    config["physics"]["gravity"] = [9.8, 0.0]
+    run2 = tmp_path / "cadam_no_swe"
+    _write_common(run2, config, "completed", 6.0, 6.0)
+    _write_gauges(run2, t, {name: h[:, k] for k, name in enumerate(names)})
+    make_report(run2, log=logs.append)
+    assert "Shallow-water" not in (run2 / "report" / "metrics.md").read_text()
+    logs.clear()
+    make_report(run2, log=logs.append, overrides=["report.shallow_water={cell_m: 0.1}"])
+    assert any("no shallow-water reference" in m and "gravity" in m for m in logs)

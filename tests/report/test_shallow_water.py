@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mpsframe.assembly.resolve import resolve_file
-from mpsframe.report.shallow_water import PlanGrid, channel, grid_from_config, simulate
+from mpsframe.report.shallow_water import PlanGrid, channel, grid_from_scene, simulate
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 G = 9.81
@@ -87,7 +87,7 @@ def test_a_channel_in_2d_carries_the_1d_wave_along_either_axis():
 
 def test_cadam_channel_from_the_config():
     cfg = resolve_file(CONFIGS / "cadam2d.yaml").config
-    p = grid_from_config(cfg, 0.05)
+    p = grid_from_scene(cfg.scene, cfg.physics.gravity, 0.05)
     x = p.axes[0]
     assert x[1] == pytest.approx(0.025) and x[-2] == pytest.approx(37.975)  # and one ring cell each side
     assert p.wall[[0, -1], 0].all() and not p.wall[1:-1].any() and not p.drain.any()  # the end walls
@@ -101,7 +101,7 @@ def test_cadam_channel_from_the_config():
 
 def test_building_plan_from_the_config_and_its_lake_at_rest():
     cfg = resolve_file(CONFIGS / "building3d.yaml", ["numerics.l0=0.1"]).config
-    p = grid_from_config(cfg, 0.1)
+    p = grid_from_scene(cfg.scene, cfg.physics.gravity, 0.1)
     cell = p.cell_of
     assert p.depth[cell([-3.0, 0.0])] == pytest.approx(0.40, abs=1e-5)  # reservoir
     assert p.wall[cell([-0.4, 1.0])] and not p.wall[cell([-0.4, 0.0])]  # dam wall, gate open
@@ -118,4 +118,4 @@ def test_building_plan_from_the_config_and_its_lake_at_rest():
 def test_refuses_a_scene_without_downward_gravity_along_the_last_axis():
     cfg = resolve_file(CONFIGS / "collapse2d.yaml", ["physics.gravity=[9.8, 0.0]"]).config
     with pytest.raises(ValueError, match="gravity"):
-        grid_from_config(cfg, 0.05)
+        grid_from_scene(cfg.scene, cfg.physics.gravity, 0.05)
