@@ -228,3 +228,21 @@ def test_max_steps_flag_then_report(tmp_path, capsys, tiny_scene):
     capsys.readouterr()
     assert cli.main(["report", str(out), "--out", str(tmp_path / "rep"), "-q"]) == 0  # the report reads it
     assert (tmp_path / "rep" / "metrics.md").is_file()
+
+
+def test_check_and_run_say_when_the_lattice_fills_a_box_short(capsys, scene_factory, tmp_path, mps):
+    """A fluid box that is not whole layers of l0 is named, with its volume error."""
+    whole = scene_factory("whole")
+    assert cli.main(["check", str(whole)]) == 0
+    assert "fill       every fluid box is whole layers of l0" in capsys.readouterr().out
+    cfg = yaml.safe_load(whole.read_text())
+    l0 = cfg["numerics"]["l0"]
+    box = cfg["scene"]["fluid"][0]
+    box["max"][-1] = box["min"][-1] + 4.5 * l0  # four and a half layers: the lattice holds 4
+    short = mps.write_scene(tmp_path / "short.yaml", cfg)
+    assert cli.main(["check", str(short)]) == 0
+    out = capsys.readouterr().out
+    ratio = 4.0 / 4.5 - 1.0
+    assert "fill       fluid[0]" in out and f"{100 * ratio:+.1f} % of its volume" in out, out
+    assert cli.main(["run", str(short), "--out", str(tmp_path / "short_run"), "--no-progress"]) == 0
+    assert "mpsframe: note: fluid[0]" in capsys.readouterr().err

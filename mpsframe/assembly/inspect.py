@@ -12,10 +12,12 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
 from mpsframe.assembly.resolve import Resolved
+from mpsframe.geometry.lattice import block_layers
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 
@@ -70,6 +72,23 @@ def memory_estimate(sim) -> dict[str, float]:
             "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "total": arrays + nbr + ppe}
 
 
+def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
+    """How far each fluid box's volume is off because the lattice fills whole layers of l0:
+    one line per box off by more than ``tolerance``, or one line saying none is."""
+    out = []
+    for k, block in enumerate(scene.fluid):
+        layers = block_layers(block.min, block.max, l0)
+        stated = [b - a for a, b in zip(block.min, block.max)]
+        held = [n * l0 for n in layers]
+        ratio = float(np.prod(held) / np.prod(stated))
+        if abs(ratio - 1.0) > tolerance:
+            dims = " x ".join(f"{v:g}" for v in stated)
+            got = " x ".join(f"{v:.4g}" for v in held)
+            out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers))} layers of l0 = {got} m: "
+                       f"{100 * (ratio - 1):+.1f} % of its volume (each extent is rounded to whole layers)")
+    return out or ["fill       every fluid box is whole layers of l0"]
+
+
 def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     """The text of ``mpsframe check``: the resolved pipeline of ``res`` built as ``sim``."""
     cfg = res.config
@@ -89,6 +108,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append(f"lattice    n0 = {ctx.n0:.6g} (at re_number_density), n0_grad = {ctx.n0_grad:.6g}, "
                  f"n0_lap = {ctx.n0_lap:.6g}, lambda = {ctx.lam:.6g} m^2")
     lines.append(f"layers     wall {num.wall_layers}, dummy {num.dummy_layers}")
+    lines += fill_lines(sc, l0)
     lines.append("")
     lines.append("stages")
     for kind in STAGE_KINDS:

@@ -43,6 +43,16 @@ def _axis_points(lo: float, hi: float, l0: float) -> np.ndarray:
     return c[(c >= lo - 1e-9 * l0) & (c <= hi + 1e-9 * l0)]
 
 
+def block_layers(lo, hi, l0: float) -> list[int]:
+    """Lattice layers of spacing ``l0`` (m) that a box [lo, hi) holds along each axis: the
+    lattice centres (k + 1/2) l0 inside it (half-open, as :func:`build_particles` fills)."""
+    out = []
+    for a, b in zip(lo, hi):
+        c = _axis_points(a, b, l0)
+        out.append(int(np.count_nonzero((c >= a - 1e-9 * l0) & (c < b - 1e-9 * l0))))
+    return out
+
+
 def build_particles(
     scene: Scene, l0: float, wall_layers: int, dummy_layers: int, clearance: float = 0.0, chunk: int = 2_000_000
 ) -> ParticleSet:

@@ -155,3 +155,13 @@ def test_3d_difference_channel_walls_only_around_channel():
     # the outer wall of arm 1 (x < 0.12, away from the floor and the far end) points +x
     side = wa & (ps.x[:, 0] < 0.12) & (ps.x[:, 2] > 0.12) & (ps.x[:, 1] > 0.12) & (ps.x[:, 1] < 0.44)
     assert side.sum() > 0 and np.allclose(ps.normal[side], [1, 0, 0], atol=1e-9)
+
+
+def test_block_layers_count_the_lattice_centres_a_box_holds():
+    """The lattice fills whole layers of l0: 0.15 m holds 7 layers of 0.02 m (0.14 m),
+    0.14 m exactly 7, and a 0.02 m layer none at l0 = 0.057 m."""
+    from mpsframe.geometry.lattice import block_layers
+
+    assert block_layers([28.5, 0.0], [38.0, 0.15], 0.02) == [475, 7]
+    assert block_layers([0.0, 0.0], [1.0, 0.14], 0.02) == [50, 7]
+    assert block_layers([0.0, 0.0, 0.0], [1.0, 1.0, 0.02], 0.4 / 7)[2] == 0
