@@ -19,7 +19,7 @@ import scipy.sparse as sp
 
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core import lattice as lattice_constants
-from mpsframe.core.boundary import enforce_wall_clearance
+from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.neighbours import build_neighbour_rows_two_radii
@@ -246,10 +246,12 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     has_walls = bool((st["type"] != 0).any())
     clearance = num.wall_clearance * num.l0
+    patch = wall_patch_radius(num.l0, dim)
 
     def wall_clearance(dt):
         # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
-        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.near.start, sim.near.index, clearance, 2.0 * num.l0)
+        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.near.start, sim.near.index,
+                               clearance, 2.0 * num.l0, patch)
 
     if collide is not None:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated

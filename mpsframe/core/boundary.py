@@ -14,6 +14,8 @@ the PPE; it needs wall layers out to the largest influence radius.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -65,12 +67,17 @@ def lowest_pressure_seen(x, v, p, ptype, normal, i, nbr_start, nbr_index, re2, r
 
 
 @njit(cache=True)
-def nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2):
+def nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2, patch):
     """(distance in m, wall particle j) of the solid surface nearest to fluid particle i.
 
-    The distance to the surface near wall particle j is ``(r_i - r_j).n_j - depth_j``
-    (``depth_j`` = depth of j below the surface); only wall particles within
-    sqrt(reach2) of i are consulted.  j = -1 when there are none.
+    Wall particle j stands for the patch of surface within ``patch`` (m) of its
+    projection on the surface: the distance to it is ``(r_i - r_j).n_j - depth_j``
+    (``depth_j`` = depth of j below the surface) where i projects onto the patch, and
+    the distance to the patch's rim beside it.  So the plane of a face does not reach
+    past the face's edge: a particle beside a convex edge (the end of a dam wall at a
+    gate) is as far from that face as it is, not as far as from its extended plane.
+    Only wall particles within sqrt(reach2) of i are consulted; j = -1 when there are
+    none.
     """
     dim = x.shape[1]
     best = np.inf
@@ -80,29 +87,38 @@ def nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2):
         if ptype[j] == 0:
             continue
         r2 = 0.0
-        d = 0.0
+        along = 0.0
         for a in range(dim):
             dx = x[i, a] - x[j, a]
             r2 += dx * dx
-            d += dx * normal[j, a]
+            along += dx * normal[j, a]
         if r2 >= reach2:
             continue
-        d -= depth[j]
+        d = along - depth[j]
+        beside = math.sqrt(max(r2 - along * along, 0.0)) - patch  # lateral distance past the patch's rim
+        if beside > 0.0:
+            d = math.sqrt(d * d + beside * beside)
         if d < best:
             best = d
             jw = j
     return best, jw
 
 
+def wall_patch_radius(l0: float, dim: int) -> float:
+    """Radius (m) of the surface patch one wall particle stands for: half the diagonal of
+    a lattice cell face, so that the patches of a flat wall leave no gap."""
+    return 0.5 * l0 * math.sqrt(dim - 1)
+
+
 @njit(cache=True, parallel=True)
-def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, clearance, reach):
+def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, clearance, reach, patch):
     """Keep fluid particles at least ``clearance`` (m) outside every solid surface.
 
     A particle closer than ``clearance`` to its nearest surface (:func:`nearest_surface`)
     is moved out along that wall's normal and its velocity into the wall removed — the
     kinematic no-penetration condition that the pressure alone cannot give a
     free-surface particle (P = 0 there).  Returns nothing; only wall particles within
-    ``reach`` (m) of i are consulted.
+    ``reach`` (m) of i are consulted; ``patch`` (m): :func:`wall_patch_radius`.
     """
     dim = x.shape[1]
     reach2 = reach * reach
@@ -110,7 +126,7 @@ def enforce_wall_clearance(x, v, ptype, normal, depth, nbr_start, nbr_index, cle
         if ptype[i] != 0:
             continue
         for _ in range(2):  # a corner may need a second pass
-            d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2)
+            d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2, patch)
             if jw < 0 or d >= clearance:
                 break
             worst = clearance - d

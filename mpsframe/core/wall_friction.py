@@ -53,10 +53,11 @@ def apply_wall_friction(x, v, ptype, normal, depth, nbr_start, nbr_index, l0, ks
     dim = x.shape[1]
     y = 0.5 * l0  # centre of the first lattice layer
     reach2 = (2.0 * l0) ** 2
+    patch = 0.5 * l0 * math.sqrt(dim - 1)  # boundary.wall_patch_radius
     for i in prange(x.shape[0]):
         if ptype[i] != 0:
             continue
-        d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2)
+        d, jw = nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2, patch)
         if jw < 0 or d >= l0:
             continue
         vn = 0.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from mpsframe.core.boundary import enforce_wall_clearance
 from mpsframe.core.lattice import laplacian_lambda, number_density0
@@ -36,12 +37,49 @@ def test_clearance_pushes_a_sunk_particle_out_and_stops_it():
     x[i, 1] = 0.1 * L0  # sunk to 0.1 l0 above the floor
     v[i] = (0.3, -1.0)
     start, index = build_neighbour_list(x, 2.5 * L0)
-    enforce_wall_clearance(x, v, ptype, normal, depth, start, index, 0.3 * L0, 2 * L0)
+    enforce_wall_clearance(x, v, ptype, normal, depth, start, index, 0.3 * L0, 2 * L0, 0.5 * L0)
     assert math.isclose(x[i, 1], 0.3 * L0, rel_tol=1e-12)
     assert v[i, 1] == 0.0 and v[i, 0] == 0.3  # only the velocity into the wall is removed
     # a particle at the resting distance is left alone
     j = 3 * 8
     assert x[j, 1] == 0.5 * L0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_clearance_does_not_extend_a_face_past_its_edge(dim):
+    """Beside the convex edge of a wall (the end of a dam wall at its gate), a particle
+    that is in the open but close to the plane of the wall's face is left alone; one in
+    front of the face is kept clear of it.  (Taking each wall particle's plane as
+    unbounded, the first was held at 0.3 l0 from a face it was 2 l0 beside, its velocity
+    through the gate removed: in the building case the held water piled up at the gate's
+    edge until one particle left at 100 m/s.)"""
+    from mpsframe.config.models import Scene
+    from mpsframe.geometry.lattice import build_particles
+    from mpsframe.core.boundary import wall_patch_radius
+
+    l0 = 0.05
+    # a wall block x in [0.5, 1] above the height 0.54: its face x = 0.5 ends at an edge,
+    # and its first wall particles stand 0.7 l0 above the edge (the lattice is not aligned
+    # with it, as at the building's gate)
+    lo, hi = [0.5] + [0.0] * (dim - 2) + [0.54], [1.0] + [0.4] * (dim - 2) + [1.0]
+    scene = Scene.model_validate({"dimension": dim, "domain": {"min": [0.0] * dim, "max": [1.0] + [0.4] * (dim - 2) + [1.0]},
+                                  "fluid": [{"min": [0.0] * dim, "max": [0.1] * dim}],
+                                  "solids": [{"type": "box", "min": lo, "max": hi}]})
+    walls = build_particles(scene, l0, 2, 0)
+    w = walls.type != 0
+    mid = [0.2] * (dim - 2)
+    beside = np.array([0.495] + mid + [0.5])  # in the open, 0.1 l0 from the face's plane, 0.8 l0 below its edge
+    front = np.array([0.495] + mid + [0.75])   # 0.1 l0 in front of the face
+    x = np.vstack([beside, front, walls.x[w]])
+    ptype = np.r_[np.zeros(2, np.int8), walls.type[w]]
+    normal = np.vstack([np.zeros((2, dim)), walls.normal[w]])
+    depth = np.r_[0.0, 0.0, walls.depth[w]]
+    v = np.zeros_like(x)
+    v[:2, 0] = 1.0  # towards +x: through the "gate" below the edge, into the face above it
+    start, index = build_neighbour_list(x, 2.5 * l0)
+    enforce_wall_clearance(x, v, ptype, normal, depth, start, index, 0.3 * l0, 2 * l0, wall_patch_radius(l0, dim))
+    assert np.array_equal(x[0], beside) and v[0, 0] == 1.0
+    assert math.isclose(x[1, 0], 0.5 - 0.3 * l0, abs_tol=1e-12) and v[1, 0] == 0.0
 
 
 def test_corrected_laplacian_is_exact_for_linear_fields_on_a_jittered_lattice():
