@@ -44,11 +44,16 @@ numerics:
   l0: 0.02
   dt: 0.002
   courant: 0.3
-  # the gradient of mpsframe's stable set (README "Validation"); its consistent
-  # Laplacian is 2D-only for now (in 3D BiCGSTAB did not converge on it)
+  # mpsframe's 3D stable set (README "Validation"), as in building3d.yaml: the
+  # consistent Laplacian at 2.1 l0 with its correction limited, the corrected gradient,
+  # collision of neighbours closer than l0.  The paper's 3D set (eq. 6 at 3.1 l0,
+  # collision at 0.5 l0) lets water at rest boil (configs/tank3d.yaml: 1.43 m/s in 1 s)
+  re_laplacian: 2.1
+  laplacian: corrected_limited
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: pcg}  # CG with Jacobi compiled by numba, on every core
+    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba (the matrix is not symmetric)
+    collision: {type: pairwise, distance: 1.0}
 run:
   end_time: 10.0
   gauge_interval: 0.02
