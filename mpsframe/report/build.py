@@ -165,8 +165,9 @@ def _shallow_water_gauges(rep: _Report, names: list[str]):
         scene = Scene.model_validate(run.config.get("scene") or {})
         gravity = (run.config.get("physics") or {}).get("gravity") or [0.0] * (scene.dimension - 1) + [-9.8]
         friction = ((run.config.get("numerics") or {}).get("stages") or {}).get("friction") or {}
-        n = swe.manning if swe.manning is not None else float(friction.get("n", 0.0)) \
-            if friction.get("type") == "manning" else 0.0
+        n = swe.manning
+        if n is None:  # the run's own bed friction, if it had Manning's
+            n = float(friction.get("n", 0.0)) if friction.get("type") == "manning" else 0.0
         grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m)
     except (ValueError, TypeError) as exc:
         rep.log(f"note: no shallow-water reference: {exc}")
