@@ -65,6 +65,7 @@ def _load_plugins(files: list[str] | None, config: str | None) -> None:
 
 # -- commands -------------------------------------------------------------------------------------
 def cmd_run(args) -> int:
+    from mpsframe.assembly import inspect as _views  # noqa: F401  (before the run: see _finish)
     from mpsframe.assembly import rundir
     from mpsframe.assembly.run import StopRequest, check_sinks_available, handle_signals, load_gauge_references, run_simulation
 
@@ -97,7 +98,9 @@ def _note_fill(res) -> None:
 
 
 def _finish(summary: dict, stop, out: Path) -> int:
-    """Print the summary table and the closing line; the exit code of a run."""
+    """Print the summary table and the closing line; the exit code of a run.  Its module
+    is imported when the run starts: a run of hours must not end by importing code that
+    was changed (an upgrade, an edit) while it ran — that import can fail."""
     from mpsframe.assembly.inspect import summary_table
 
     print(summary_table(summary))
@@ -113,6 +116,7 @@ def _finish(summary: dict, stop, out: Path) -> int:
 
 
 def cmd_resume(args) -> int:
+    from mpsframe.assembly import inspect as _views  # noqa: F401  (before the run: see _finish)
     from mpsframe.assembly import rundir
     from mpsframe.assembly.resolve import resolve_file
     from mpsframe.assembly.resume import ResumeError, load_resume_point
