@@ -144,3 +144,10 @@ def run3d(tmp_path):
 def run3d_killed(tmp_path):
     """A 3D run killed hard: no summary.json, gauges end at 1.5 s of 3 s."""
     return make_run_3d(tmp_path, status=None, t_reached=1.5)
+
+
+@pytest.fixture
+def run_dir_writer():
+    """(write_common, write_gauges): this folder's writers of a synthetic run directory,
+    for tests that build one from a real config."""
+    return _write_common, _write_gauges

@@ -112,15 +112,15 @@ def test_removed_particles_are_reported(run2d):
     assert any("3 fluid particle(s) left through an open domain boundary" in m for m in logs)
 
 
-def test_shallow_water_reference_beside_the_gauges(tmp_path):
+def test_shallow_water_reference_beside_the_gauges(tmp_path, run_dir_writer):
     """report.shallow_water draws the scene's depth-averaged model and judges it like the
     run: fed with the model's own depths as 'the run', both arrivals agree."""
     from pathlib import Path
 
-    from conftest import _write_common, _write_gauges
     from mpsframe.assembly.resolve import resolve_file
     from mpsframe.report.shallow_water import grid_from_scene, simulate
 
+    _write_common, _write_gauges = run_dir_writer
     cfg = resolve_file(Path(__file__).resolve().parents[2] / "configs" / "cadam2d.yaml",
                        ["run.end_time=6.0"]).config
     config = cfg.model_dump(mode="json")
