@@ -104,6 +104,7 @@ def nearest_surface(x, ptype, normal, depth, nbr_start, nbr_index, i, reach2, pa
     return best, jw
 
 
+@njit(cache=True)
 def wall_patch_radius(l0: float, dim: int) -> float:
     """Radius (m) of the surface patch one wall particle stands for: half the diagonal of
     a lattice cell face, so that the patches of a flat wall leave no gap."""

@@ -19,7 +19,7 @@ import math
 
 from numba import njit, prange
 
-from mpsframe.core.boundary import nearest_surface
+from mpsframe.core.boundary import nearest_surface, wall_patch_radius
 
 KAPPA = 0.41
 
@@ -53,7 +53,7 @@ def apply_wall_friction(x, v, ptype, normal, depth, nbr_start, nbr_index, l0, ks
     dim = x.shape[1]
     y = 0.5 * l0  # centre of the first lattice layer
     reach2 = (2.0 * l0) ** 2
-    patch = 0.5 * l0 * math.sqrt(dim - 1)  # boundary.wall_patch_radius
+    patch = wall_patch_radius(l0, dim)
     for i in prange(x.shape[0]):
         if ptype[i] != 0:
             continue
