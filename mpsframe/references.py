@@ -175,6 +175,18 @@ def load_gauge_reference(spec: str, *, drop_leading_zeros: bool = False) -> tupl
     return t, h
 
 
+def load_gauge_reference_for_report(spec: str, *, drop_leading_zeros: bool) -> tuple[GaugeReference, np.ndarray, np.ndarray]:
+    """Metadata and measured ``(t_s, h_m)`` of a gauge spec, as the report compares them.
+
+    ``drop_leading_zeros`` is the report's setting (``report.drop_leading_zeros``): the
+    leading zeros are dropped only where the dataset says they were not recorded.
+    """
+    info = gauge_reference_info(spec)
+    drop = drop_leading_zeros and info.leading_zeros_not_recorded
+    t, h = load_gauge_reference(spec, drop_leading_zeros=drop)
+    return info, t, h
+
+
 def strip_leading_zeros(t: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Drop the samples before the first non-zero ``h`` (all of them if h is all zero)."""
     nz = np.flatnonzero(h != 0.0)

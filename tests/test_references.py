@@ -50,6 +50,11 @@ def test_building_records_and_leading_zeros():
     assert h1[0] == 0.0
     t1d, h1d = ref.load_gauge_reference(f"{BUILDING}:G1", drop_leading_zeros=True)
     assert t1d[0] == pytest.approx(1.09) and h1d[0] == pytest.approx(0.023)
+    # the report's loader follows report.drop_leading_zeros for this dataset
+    info, t1r, h1r = ref.load_gauge_reference_for_report(f"{BUILDING}:G1", drop_leading_zeros=True)
+    assert info.series == "G1" and t1r[0] == pytest.approx(1.09)
+    _, t1k, _ = ref.load_gauge_reference_for_report(f"{BUILDING}:G1", drop_leading_zeros=False)
+    assert t1k[0] == 0.0
     tv, u, v = ref.load_building_velocity("G2")
     assert len(tv) > 10 and np.all(np.isfinite(u)) and np.all(np.diff(tv) >= 0)
 

@@ -50,9 +50,9 @@ def main(argv=None) -> int:
     measured = {}
     for gauge in gauges:
         if gauge.reference:
-            info = references.gauge_reference_info(gauge.reference)
-            drop = rep.drop_leading_zeros and info.leading_zeros_not_recorded
-            measured[gauge.name] = references.load_gauge_reference(gauge.reference, drop_leading_zeros=drop)
+            _, t_m, h_m = references.load_gauge_reference_for_report(
+                gauge.reference, drop_leading_zeros=rep.drop_leading_zeros)
+            measured[gauge.name] = (t_m, h_m)
 
     def arrivals(t, series) -> dict[str, float | None]:
         out = {}

@@ -114,9 +114,8 @@ def _gauge_part(rep: _Report) -> None:
         t_meas = h_meas = info = None
         if ref:
             try:
-                info = references.gauge_reference_info(ref)
-                drop = cfg.drop_leading_zeros and info.leading_zeros_not_recorded
-                t_meas, h_meas = references.load_gauge_reference(ref, drop_leading_zeros=drop)
+                info, t_meas, h_meas = references.load_gauge_reference_for_report(
+                    ref, drop_leading_zeros=cfg.drop_leading_zeros)
             except ValueError as exc:
                 rep.log(f"note: gauge {name!r}: {exc}; compared with nothing.")
                 info = None
