@@ -85,6 +85,8 @@ _FRONTS = {
     # L = 1 m re-dimensioning, so the front in m equals Z (folder README).
     "dualsphysics": (KOSHIZUKA_OKA, "ko_front_dualsphysics_L1m.csv",
                      "T_nd_derived_g9.81", "x_front_m_scaled_L1m"),
+    # computed, not measured: the original MPS paper's own simulated front (folder README)
+    "mps_computed": (KOSHIZUKA_OKA, "ko_mps_front_computed_pysph.csv", "T_nd", "Z_nd"),
 }
 
 
@@ -231,9 +233,12 @@ def load_martin_moyce_front(which: str = "a2.25in_table") -> tuple[np.ndarray, n
 
 
 def load_koshizuka_oka_front(which: str = "dualsphysics") -> tuple[np.ndarray, np.ndarray]:
-    """Koshizuka & Oka (1996) experimental front ``(T_nd, Z_nd)``: ``pysph`` or ``dualsphysics``."""
-    if which not in ("pysph", "dualsphysics"):
-        raise ValueError(f"unknown Koshizuka & Oka front {which!r}; valid: pysph, dualsphysics")
+    """Koshizuka & Oka (1996) front ``(T_nd, Z_nd)``: the experimental curve of their figure
+    (``pysph`` or ``dualsphysics``), or ``mps_computed``, their MPS simulation's front
+    (a code-to-code reference, not a measurement)."""
+    valid = ("pysph", "dualsphysics", "mps_computed")
+    if which not in valid:
+        raise ValueError(f"unknown Koshizuka & Oka front {which!r}; valid: {', '.join(valid)}")
     return load_front(which)
 
 

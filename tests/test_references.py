@@ -70,6 +70,11 @@ def test_martin_moyce_and_koshizuka_fronts():
     Tk, Zk = ref.load_koshizuka_oka_front("dualsphysics")
     # K&O's experimental points are Martin & Moyce re-plotted (README): within 0.04 in Z.
     assert np.allclose(Zk, Z, atol=0.04)
+    # the original MPS paper's computed front starts at the column's face and leads the
+    # measured one (its release is instantaneous)
+    Tc, Zc = ref.load_koshizuka_oka_front("mps_computed")
+    assert len(Tc) == 18 and Zc[0] == pytest.approx(1.0, abs=0.01)
+    assert np.all(np.interp(T[1:13], Tc, Zc) > Z[1:13])
 
 
 def test_unknown_specs_name_the_valid_ones():

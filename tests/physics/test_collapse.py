@@ -2,8 +2,10 @@
 (configs/collapse2d.yaml; data in mpsframe/data/martin_moyce_1952/, tabulated front).
 
 Surge front Z = x/a against T = t sqrt(2g/a).  Fast test: the run reaches T = 3 with
-the front advancing and no particle lost.  Validation (marked): the issue's target of
-10 % agreement with the measurements at every tabulated T <= 3.
+the front advancing and no particle lost.  Default suite, a/l0 = 20: the front of the
+original MPS paper's own simulation (Koshizuka & Oka 1996, computed) is reproduced.
+Validation (marked): the issue's target of 10 % agreement with the measurements at
+every tabulated T <= 3.
 """
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ import numpy as np
 import pytest
 
 from _sim import advance_to, fluid, simulation
-from mpsframe.references import load_martin_moyce_front
+from mpsframe.references import load_koshizuka_oka_front, load_martin_moyce_front
 
 A = 0.1  # m, column width of configs/collapse2d.yaml
 G = 9.8
@@ -46,11 +48,32 @@ def test_collapse_reaches_T3_front_advancing():
     assert np.all(Z > 0.9 * measured) and np.all(Z < 2.0 * measured), (Z, measured)
 
 
-@pytest.mark.validation
-def test_front_within_10_percent_of_martin_moyce_up_to_T3():
-    T_m, Z_m = load_martin_moyce_front()
-    T_list = [T for T in T_m if 0.5 <= T <= 3.0]
+@pytest.fixture(scope="module")
+def shipped_fronts():
+    """The shipped config (a/l0 = 20) stepped once to T = 3, the front sampled at every
+    tabulated T of the measured and the computed references: ``{T: Z}``."""
+    T_all = np.concatenate([load_martin_moyce_front()[0], load_koshizuka_oka_front("mps_computed")[0]])
+    T_list = sorted({float(T) for T in T_all if 0.4 <= T <= 3.0})
     Z, _, _ = run_fronts(T_list)
-    err = (Z - np.interp(T_list, T_m, Z_m)) / np.interp(T_list, T_m, Z_m)
-    table = ", ".join(f"T={T:.2f}: {100 * e:+.1f}%" for T, e in zip(T_list, err))
-    assert np.all(np.abs(err) < 0.10), table
+    return dict(zip(T_list, Z))
+
+
+def relative_errors(fronts: dict, T_ref: np.ndarray, Z_ref: np.ndarray):
+    T_list = [T for T in fronts if 0.4 <= T <= 3.0 and T in set(T_ref.tolist())]
+    err = np.array([fronts[T] for T in T_list]) / np.interp(T_list, T_ref, Z_ref) - 1.0
+    return err, ", ".join(f"T={T:.2f}: {100 * e:+.1f}%" for T, e in zip(T_list, err))
+
+
+def test_front_reproduces_the_original_mps_result(shipped_fronts):
+    # Koshizuka & Oka's MPS front (computed, not measured): within 5 % at every point,
+    # 0.4 <= T <= 3 (measured: within 2.4 %; at a/l0 = 10 the front lags it by up to 7 %)
+    T_c, Z_c = load_koshizuka_oka_front("mps_computed")
+    err, table = relative_errors(shipped_fronts, T_c, Z_c)
+    assert len(err) >= 14 and np.all(np.abs(err) < 0.05), table
+
+
+@pytest.mark.validation
+def test_front_within_10_percent_of_martin_moyce_up_to_T3(shipped_fronts):
+    T_m, Z_m = load_martin_moyce_front()
+    err, table = relative_errors(shipped_fronts, T_m, Z_m)
+    assert len(err) == 13 and np.all(np.abs(err) < 0.10), table
