@@ -82,18 +82,20 @@ def cmd_run(args) -> int:
             return 128 + int(stop.signum)
         rundir.create_run_dir(out, args.overwrite)
         print(f"mpsframe: run directory {out}", file=sys.stderr, flush=True)
-        _note_fill(res)
+        _note_lattice(res)
         summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
                                  startup_from_process_start=True)
     return _finish(summary, stop, out)
 
 
-def _note_fill(res) -> None:
-    """Say which fluid boxes the lattice fills short or over (whole layers of l0)."""
-    from mpsframe.assembly.inspect import fill_lines
+def _note_lattice(res) -> None:
+    """Say which fluid boxes the lattice fills short or over (whole layers of l0), and
+    which solid faces it moves to a cell face."""
+    from mpsframe.assembly.inspect import fill_lines, snap_lines
 
-    for line in fill_lines(res.config.scene, res.config.numerics.l0):
-        if line.startswith("fill       fluid["):
+    scene, l0 = res.config.scene, res.config.numerics.l0
+    for line in fill_lines(scene, l0) + snap_lines(scene, l0):
+        if line.split(None, 1)[1].startswith(("fluid[", "solids[")):
             print("mpsframe: note: " + line.split(None, 1)[1], file=sys.stderr)
 
 

@@ -246,3 +246,19 @@ def test_check_and_run_say_when_the_lattice_fills_a_box_short(capsys, scene_fact
     assert "fill       fluid[0]" in out and f"{100 * ratio:+.1f} % of its volume" in out, out
     assert cli.main(["run", str(short), "--out", str(tmp_path / "short_run"), "--no-progress"]) == 0
     assert "mpsframe: note: fluid[0]" in capsys.readouterr().err
+
+
+def test_check_and_run_say_where_the_lattice_moves_a_solid_face(capsys, scene_factory, tmp_path, mps):
+    """A step whose top is not on a cell face is named, with where its wall acts."""
+    whole = scene_factory("whole")
+    assert cli.main(["check", str(whole)]) == 0
+    assert "snap       every axis-aligned solid face acts within 0.1 l0" in capsys.readouterr().out
+    cfg = yaml.safe_load(whole.read_text())
+    l0 = cfg["numerics"]["l0"]
+    cfg["scene"]["solids"].append({"type": "box", "min": [0.2, -0.1], "max": [0.3, 2.3 * l0]})
+    step = mps.write_scene(tmp_path / "step.yaml", cfg)
+    assert cli.main(["check", str(step)]) == 0
+    out = capsys.readouterr().out
+    assert f"snap       solids[1] face y = {2.3 * l0:g} m acts at {2 * l0:.4g} m on the lattice" in out, out
+    assert cli.main(["run", str(step), "--out", str(tmp_path / "step_run"), "--no-progress"]) == 0
+    assert "mpsframe: note: solids[1] face y" in capsys.readouterr().err

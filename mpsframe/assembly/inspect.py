@@ -17,7 +17,7 @@ from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
 from mpsframe.assembly.resolve import Resolved
-from mpsframe.geometry.lattice import block_layers
+from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 
@@ -89,6 +89,25 @@ def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
     return out or ["fill       every fluid box is whole layers of l0"]
 
 
+def snap_lines(scene, l0: float, tolerance: float = 0.1) -> list[str]:
+    """Solid faces that the lattice moves: one line per axis-aligned face of the scene's
+    surface that acts more than ``tolerance`` l0 from where the config puts it, or one line
+    saying none does."""
+    out, seen = [], set()
+    for k, solid in enumerate(scene.solids):
+        for path, axis, c, lo, hi in axis_aligned_faces(solid, scene.dimension, f"solids[{k}]"):
+            if (axis, c) in seen:
+                continue
+            acts = face_on_lattice(scene, axis, c, lo, hi, l0)
+            if acts is None or abs(acts - c) <= tolerance * l0:
+                continue
+            seen.add((axis, c))
+            name = "xyz"[axis]
+            out.append(f"snap       {path} face {name} = {c:g} m acts at {acts:.4g} m on the lattice "
+                       f"({acts - c:+.3g} m = {(acts - c) / l0:+.2f} l0)")
+    return out or [f"snap       every axis-aligned solid face acts within {tolerance:g} l0 of where the config puts it"]
+
+
 def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     """The text of ``mpsframe check``: the resolved pipeline of ``res`` built as ``sim``."""
     cfg = res.config
@@ -109,6 +128,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  f"n0_lap = {ctx.n0_lap:.6g}, lambda = {ctx.lam:.6g} m^2")
     lines.append(f"layers     wall {num.wall_layers}, dummy {num.dummy_layers}")
     lines += fill_lines(sc, l0)
+    lines += snap_lines(sc, l0)
     lines.append("")
     lines.append("stages")
     for kind in STAGE_KINDS:

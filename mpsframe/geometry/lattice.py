@@ -124,3 +124,82 @@ def surface_normals(solids, p: np.ndarray, h: float) -> np.ndarray:
         grad[:, k] = (scene_distance(solids, p + e) - scene_distance(solids, p - e)) / (2 * h)
     norm = np.linalg.norm(grad, axis=1, keepdims=True)
     return np.where(norm > 1e-12, grad / np.maximum(norm, 1e-12), 0.0)
+
+
+
+def axis_aligned_faces(solid, dim: int, path: str) -> list[tuple[str, int, float, np.ndarray, np.ndarray]]:
+    """``(path, axis, coordinate, lo, hi)`` of every axis-aligned plane face of ``solid``
+    and its parts: box and tank bounds, an extrusion's end caps and its polygon's edges
+    parallel to an axis, a bed profile's level stretches.  ``lo``/``hi`` (m, one entry per
+    axis, +-inf where unbounded) bound the face's rectangle; along ``axis`` both are the
+    coordinate."""
+    inf = np.inf
+
+    def face(axis, c, lo, hi):
+        lo, hi = np.array(lo, float), np.array(hi, float)
+        lo[axis] = hi[axis] = c
+        return (path, axis, float(c), lo, hi)
+
+    kind = solid.type
+    if kind in ("box", "tank"):
+        lo, hi = np.array(solid.min, float), np.array(solid.max, float)
+        if kind == "tank":  # everything outside the interior, extended upwards: open top
+            hi[dim - 1] = inf
+        return [face(k, c, lo, hi) for k in range(dim) for c in (lo[k], hi[k]) if np.isfinite(c)]
+    if kind == "extrusion":
+        axis = "xyz".index(solid.axis)
+        plane = [k for k in range(3) if k != axis]
+        pts = np.asarray(solid.polygon, float)
+        lo, hi = np.full(3, -inf), np.full(3, inf)
+        lo[plane], hi[plane] = pts.min(axis=0), pts.max(axis=0)
+        lo[axis], hi[axis] = solid.range
+        out = [face(axis, c, lo, hi) for c in solid.range]
+        for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+            for j in (0, 1):
+                if a[j] == b[j] and a[1 - j] != b[1 - j]:
+                    elo, ehi = lo.copy(), hi.copy()
+                    elo[plane[1 - j]], ehi[plane[1 - j]] = min(a[1 - j], b[1 - j]), max(a[1 - j], b[1 - j])
+                    out.append(face(plane[j], a[j], elo, ehi))
+        return out
+    if kind == "bed_profile":
+        pts = solid.points
+        out = [face(1, a[1], [a[0], -inf], [b[0], inf]) for a, b in zip(pts, pts[1:]) if a[1] == b[1]]
+        out.append(face(1, pts[0][1], [-inf, -inf], [pts[0][0], inf]))  # flat beyond its ends
+        out.append(face(1, pts[-1][1], [pts[-1][0], -inf], [inf, inf]))
+        return out
+    if kind == "union":
+        return [f for k, p in enumerate(solid.parts) for f in axis_aligned_faces(p, dim, f"{path}.parts[{k}]")]
+    if kind == "difference":
+        out = axis_aligned_faces(solid.base, dim, f"{path}.base")
+        return out + [f for k, p in enumerate(solid.subtract) for f in axis_aligned_faces(p, dim, f"{path}.subtract[{k}]")]
+    return []
+
+
+def face_on_lattice(scene, axis: int, c: float, lo: np.ndarray, hi: np.ndarray, l0: float, samples: int = 5) -> float | None:
+    """Where the lattice puts a solid face (m along ``axis``): the midpoint between the last
+    wall and the first fluid lattice centre across it, probed with the whole scene's solids
+    at points of the face inside the domain.  ``None`` where no part of the face bounds the
+    scene's solid inside the domain (buried in another solid, or outside)."""
+    d = scene.dimension
+    dom_lo, dom_hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)
+    a, b = np.maximum(lo, dom_lo), np.minimum(hi, dom_hi)
+    others = [k for k in range(d) if k != axis]
+    if np.any(a[others] >= b[others]):
+        return None
+    frac = (np.arange(samples) + 0.5) / samples
+    grids = np.meshgrid(*[a[k] + frac * (b[k] - a[k]) for k in others], indexing="ij")
+    pts = np.zeros((grids[0].size, d))
+    for k, g in zip(others, grids):
+        pts[:, k] = g.ravel()
+    centres = (np.arange(np.floor(c / l0) - 3, np.floor(c / l0) + 4) + 0.5) * l0  # along axis
+    for p in pts:
+        line = np.repeat(p[None, :], centres.size, axis=0)
+        line[:, axis] = centres
+        solid = scene_distance(scene.solids, line) <= 0
+        inside = (centres >= dom_lo[axis]) & (centres <= dom_hi[axis])
+        open_side = np.where(solid[:-1], inside[1:], inside[:-1])  # the non-solid centre of each pair
+        mid = 0.5 * (centres[1:] + centres[:-1])
+        change = np.flatnonzero((solid[1:] != solid[:-1]) & open_side & (np.abs(mid - c) <= 0.5 * l0 * (1 + 1e-9)))
+        if change.size == 1:
+            return float(mid[change[0]])
+    return None

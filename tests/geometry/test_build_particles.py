@@ -165,3 +165,25 @@ def test_block_layers_count_the_lattice_centres_a_box_holds():
     assert block_layers([28.5, 0.0], [38.0, 0.15], 0.02) == [475, 7]
     assert block_layers([0.0, 0.0], [1.0, 0.14], 0.02) == [50, 7]
     assert block_layers([0.0, 0.0, 0.0], [1.0, 1.0, 0.02], 0.4 / 7)[2] == 0
+
+
+@pytest.mark.parametrize("top, acts", [(0.325, 0.32), (0.377, 0.38), (0.36, 0.36)])
+def test_a_solid_face_acts_where_the_lattice_puts_walls_against_fluid(top, acts):
+    """A step whose top lies between cell faces acts at the nearest one: its top wall
+    centre sits l0/2 below it and the first fluid centre above the step l0/2 above it;
+    the face of a step buried inside another solid acts nowhere."""
+    from mpsframe.geometry.lattice import axis_aligned_faces, face_on_lattice
+
+    tank = {"type": "tank", "min": [0.0, 0.0], "max": [1.0, 1.0]}
+    step = {"type": "box", "min": [0.4, -0.1], "max": [0.8, top]}
+    buried = {"type": "box", "min": [0.5, -0.1], "max": [0.6, 0.2]}  # inside the step
+    sc = scene(2, ([0.0, 0.0], [1.0, 1.0]), [([0.0, 0.0], [1.0, 0.6])], [tank, step, buried])
+    ps = build_particles(sc, L0, wall_layers=2, dummy_layers=1)
+    on_step = (ps.x[:, 0] > 0.45) & (ps.x[:, 0] < 0.75)
+    wall_top = ps.x[on_step & (ps.type == WALL), 1].max()
+    fluid_bottom = ps.x[on_step & (ps.type == FLUID), 1].min()
+    assert wall_top + 0.5 * L0 == pytest.approx(acts) and fluid_bottom - 0.5 * L0 == pytest.approx(acts)
+    faces = {(axis, c): (lo, hi) for _, axis, c, lo, hi in axis_aligned_faces(sc.solids[1], 2, "solids[1]")}
+    assert face_on_lattice(sc, 1, top, *faces[(1, top)], L0) == pytest.approx(acts)
+    buried_faces = {(axis, c): (lo, hi) for _, axis, c, lo, hi in axis_aligned_faces(sc.solids[2], 2, "solids[2]")}
+    assert face_on_lattice(sc, 1, 0.2, *buried_faces[(1, 0.2)], L0) is None
