@@ -230,35 +230,26 @@ def test_max_steps_flag_then_report(tmp_path, capsys, tiny_scene):
     assert (tmp_path / "rep" / "metrics.md").is_file()
 
 
-def test_check_and_run_say_when_the_lattice_fills_a_box_short(capsys, scene_factory, tmp_path, mps):
-    """A fluid box that is not whole layers of l0 is named, with its volume error."""
+def test_check_and_run_say_what_the_lattice_changes(capsys, scene_factory, tmp_path, mps):
+    """A fluid box that is not whole layers of l0 is named with its volume error, and a
+    step whose top is not on a cell face with where its wall acts; the tiny scene has
+    neither."""
     whole = scene_factory("whole")
     assert cli.main(["check", str(whole)]) == 0
-    assert "fill       every fluid box is whole layers of l0" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "fill       every fluid box is whole layers of l0" in out
+    assert "snap       every axis-aligned solid face acts within 0.1 l0" in out
     cfg = yaml.safe_load(whole.read_text())
     l0 = cfg["numerics"]["l0"]
     box = cfg["scene"]["fluid"][0]
     box["max"][-1] = box["min"][-1] + 4.5 * l0  # four and a half layers: the lattice holds 4
-    short = mps.write_scene(tmp_path / "short.yaml", cfg)
-    assert cli.main(["check", str(short)]) == 0
+    cfg["scene"]["solids"].append({"type": "box", "min": [0.2, -0.1], "max": [0.3, 2.3 * l0]})
+    changed = mps.write_scene(tmp_path / "changed.yaml", cfg)
+    assert cli.main(["check", str(changed)]) == 0
     out = capsys.readouterr().out
     ratio = 4.0 / 4.5 - 1.0
     assert "fill       fluid[0]" in out and f"{100 * ratio:+.1f} % of its volume" in out, out
-    assert cli.main(["run", str(short), "--out", str(tmp_path / "short_run"), "--no-progress"]) == 0
-    assert "mpsframe: note: fluid[0]" in capsys.readouterr().err
-
-
-def test_check_and_run_say_where_the_lattice_moves_a_solid_face(capsys, scene_factory, tmp_path, mps):
-    """A step whose top is not on a cell face is named, with where its wall acts."""
-    whole = scene_factory("whole")
-    assert cli.main(["check", str(whole)]) == 0
-    assert "snap       every axis-aligned solid face acts within 0.1 l0" in capsys.readouterr().out
-    cfg = yaml.safe_load(whole.read_text())
-    l0 = cfg["numerics"]["l0"]
-    cfg["scene"]["solids"].append({"type": "box", "min": [0.2, -0.1], "max": [0.3, 2.3 * l0]})
-    step = mps.write_scene(tmp_path / "step.yaml", cfg)
-    assert cli.main(["check", str(step)]) == 0
-    out = capsys.readouterr().out
     assert f"snap       solids[1] face y = {2.3 * l0:g} m acts at {2 * l0:.4g} m on the lattice" in out, out
-    assert cli.main(["run", str(step), "--out", str(tmp_path / "step_run"), "--no-progress"]) == 0
-    assert "mpsframe: note: solids[1] face y" in capsys.readouterr().err
+    assert cli.main(["run", str(changed), "--out", str(tmp_path / "changed_run"), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert "mpsframe: note: fluid[0]" in err and "mpsframe: note: solids[1] face y" in err, err
