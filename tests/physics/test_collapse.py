@@ -66,7 +66,8 @@ def relative_errors(fronts: dict, T_ref: np.ndarray, Z_ref: np.ndarray):
 
 def test_front_reproduces_the_original_mps_result(shipped_fronts):
     # Koshizuka & Oka's MPS front (computed, not measured): within 5 % at every point,
-    # 0.4 <= T <= 3 (measured: within 2.4 %; at a/l0 = 10 the front lags it by up to 7 %)
+    # 0.4 <= T <= 3 (measured here: within 0.7 %; tools/collapse_front_study.py, sampling
+    # every 0.02 in T: 2.3 %; at a/l0 = 10 the front lags it by up to 7 %)
     T_c, Z_c = load_koshizuka_oka_front("mps_computed")
     err, table = relative_errors(shipped_fronts, T_c, Z_c)
     assert len(err) >= 14 and np.all(np.abs(err) < 0.05), table
