@@ -6,7 +6,9 @@ first fluid layer l0/2 outside, one l0 apart.  Each particle stands for one l0^D
 which makes particle counts equal to volume / l0^D.
 
 Inside solids, points within ``wall_layers`` l0 of the surface become wall particles
-and the next ``dummy_layers`` l0 dummy particles; deeper points are dropped.  Each
+and the next ``dummy_layers`` l0 dummy particles; deeper points are dropped.  A point
+on a surface (a face through lattice centres) is a wall particle, whatever the
+rounding of l0 (:func:`snap_ties`).  Each
 wall and dummy particle carries the unit normal of the nearest solid surface
 (the gradient of the signed distance, pointing out of the solid), which the wall
 boundary model needs.  Fluid fills the fluid boxes outside
@@ -22,6 +24,7 @@ from mpsframe.config.models import Scene
 from mpsframe.geometry.sdf import scene_distance
 
 FLUID, WALL, DUMMY = 0, 1, 2
+TIE = 1e-7  # in units of l0: a point this close to a face or a layer edge lies on it
 
 
 @dataclass
@@ -40,7 +43,7 @@ def _axis_points(lo: float, hi: float, l0: float) -> np.ndarray:
     i0 = int(np.floor(lo / l0 - 0.5)) - 1
     i1 = int(np.ceil(hi / l0 - 0.5)) + 1
     c = (np.arange(i0, i1 + 1) + 0.5) * l0
-    return c[(c >= lo - 1e-9 * l0) & (c <= hi + 1e-9 * l0)]
+    return c[(c >= lo - TIE * l0) & (c <= hi + TIE * l0)]
 
 
 def block_layers(lo, hi, l0: float) -> list[int]:
@@ -49,8 +52,22 @@ def block_layers(lo, hi, l0: float) -> list[int]:
     out = []
     for a, b in zip(lo, hi):
         c = _axis_points(a, b, l0)
-        out.append(int(np.count_nonzero((c >= a - 1e-9 * l0) & (c < b - 1e-9 * l0))))
+        out.append(int(np.count_nonzero((c >= a - TIE * l0) & (c < b - TIE * l0))))
     return out
+
+
+def snap_ties(dist: np.ndarray, l0: float) -> np.ndarray:
+    """Signed distances (m) within ``TIE`` l0 of a multiple of l0/2 set to that multiple.
+
+    A face through lattice centres (y = 31.5 l0, say) puts points at distance 0, and a
+    wall layer's lower edge at depth k l0; rounding in l0 or in the face coordinate
+    would otherwise decide, point by point, on which side of the face they fall — the
+    particle counts (and the flow) then hang on l0's last digits.
+    """
+    half = 0.5 * l0
+    with np.errstate(invalid="ignore"):  # a scene without solids gives +inf everywhere
+        nearest = np.round(dist / half) * half
+        return np.where(np.abs(dist - nearest) < TIE * l0, nearest, dist)
 
 
 def build_particles(
@@ -78,18 +95,18 @@ def build_particles(
     for s in range(0, len(axes[0]), step):
         grids = np.meshgrid(axes[0][s : s + step], *rest, indexing="ij")
         p = np.stack([g.ravel() for g in grids], axis=1)
-        dist = scene_distance(scene.solids, p)
+        dist = snap_ties(scene_distance(scene.solids, p), l0)
         depth = -dist
         wall = (dist <= 0) & (depth < wall_layers * l0)
         dummy = (dist <= 0) & (depth >= wall_layers * l0) & (depth < (wall_layers + dummy_layers) * l0)
         fluid = np.zeros(p.shape[0], dtype=bool)
         vel = np.zeros_like(p)
-        in_domain = np.all((p >= dom_lo) & (p <= dom_hi), axis=1)
+        in_domain = np.all((p >= dom_lo - TIE * l0) & (p <= dom_hi + TIE * l0), axis=1)
         for block in scene.fluid:
             # half-open [min, max): a lattice centre on a block face belongs to one block only
-            tol = 1e-9 * l0
+            tol = TIE * l0
             inside = np.all((p >= np.asarray(block.min) - tol) & (p < np.asarray(block.max) - tol), axis=1)
-            inside &= (dist > 0) & (dist >= clearance - 1e-9 * l0) & in_domain & ~fluid
+            inside &= (dist > 0) & (dist >= clearance - TIE * l0) & in_domain & ~fluid
             if block.velocity is not None:
                 vel[inside] = np.asarray(block.velocity, float)
             fluid |= inside
@@ -111,7 +128,7 @@ def build_particles(
     solid = ptype != FLUID
     if solid.any():
         normal[solid] = surface_normals(scene.solids, x[solid], 0.25 * l0)
-        depth[solid] = -scene_distance(scene.solids, x[solid])
+        depth[solid] = -snap_ties(scene_distance(scene.solids, x[solid]), l0)
     return ParticleSet(np.ascontiguousarray(x), np.ascontiguousarray(v), ptype, normal, depth)
 
 

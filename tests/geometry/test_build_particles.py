@@ -187,3 +187,24 @@ def test_a_solid_face_acts_where_the_lattice_puts_walls_against_fluid(top, acts)
     assert face_on_lattice(sc, 1, top, *faces[(1, top)], L0) == pytest.approx(acts)
     buried_faces = {(axis, c): (lo, hi) for _, axis, c, lo, hi in axis_aligned_faces(sc.solids[2], 2, "solids[2]")}
     assert face_on_lattice(sc, 1, 0.2, *buried_faces[(1, 0.2)], L0) is None
+
+
+@pytest.mark.parametrize("l0", [0.4 / 7, 0.0571428571, 0.05714285714])
+def test_a_face_through_lattice_centres_counts_the_same_for_any_rounding_of_l0(l0):
+    """The building's side walls lie on lattice centres (y = +-31.5 l0 at l0 = 0.4/7);
+    with l0 rounded at the tenth digit the raw distances there fall on either side of 0,
+    which changed 1,029 of its wall particles.  A point on a face is a wall particle."""
+    y_face = 31.5 * (0.4 / 7)  # 1.8 m
+    tank = {"type": "tank", "min": [0.0, -y_face, 0.0], "max": [0.4, y_face, 0.6]}
+    sc = scene(3, ([0.0, -y_face, 0.0], [0.4, y_face, 0.6]), [([0.0, -y_face, 0.0], [0.4, y_face, 0.2])], [tank])
+    ps = build_particles(sc, l0, 3, 1)
+    # y: 62 centres (-30.5 .. 30.5) l0 strictly between the faces; x: 7 in [0, 0.4); z: 3 in [0, 0.2)
+    assert ps.counts()["fluid"] == 7 * 62 * 3
+    w = ps.x[ps.type == WALL]
+    on_face = np.isclose(np.abs(w[:, 1]), y_face, atol=1e-9)
+    assert on_face.any()
+    # both side faces are walls for the whole x-z extent of the inside (7 x 10 centres each, z < 0.6)
+    inside_xz = (w[:, 0] > 0) & (w[:, 0] < 0.4) & (w[:, 2] > 0) & (w[:, 2] < 0.6)
+    assert np.count_nonzero(on_face & inside_xz & (w[:, 1] > 0)) == np.count_nonzero(on_face & inside_xz & (w[:, 1] < 0))
+    ref = build_particles(sc, 0.4 / 7, 3, 1).counts()
+    assert ps.counts() == ref
