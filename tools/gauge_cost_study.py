@@ -40,7 +40,8 @@ def score(run_dir: Path, t_end: float) -> dict:
         "l0": config.numerics.l0,
         "status": summary["status"],
         "t_reached": summary["t_reached"],
-        "particles": summary["particles_total"],
+        "particles": sum(summary["particles"].values()),  # at the start
+        "particles_at_end": summary["particles_total"],  # less what left through an open outlet
         "fluid": summary["particles"]["fluid"],
         "steps": summary["steps"],
         "wall_time_s": summary["wall_time_s"],
