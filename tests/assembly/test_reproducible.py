@@ -1,0 +1,45 @@
+"""The same config gives the same result: two runs of a small 3D dam break with the
+building case's stages (pbicgstab, corrected gradient, collision, Manning friction)
+end in bit-identical states, with numba's threads as the machine gives them.  A
+parallel reduction whose order depended on thread timing would break this."""
+from __future__ import annotations
+
+import numpy as np
+
+from mpsframe.assembly import rundir
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.assembly.run import run_simulation
+
+DAM_BREAK_3D = {
+    "scene": {
+        "name": "dam3d",
+        "dimension": 3,
+        "domain": {"min": [0.0, 0.0, 0.0], "max": [0.8, 0.3, 0.5]},
+        "fluid": [{"min": [0.0, 0.0, 0.0], "max": [0.3, 0.3, 0.3]}],
+        "solids": [{"type": "tank", "min": [0.0, 0.0, 0.0], "max": [0.8, 0.3, 0.5]}],
+    },
+    "numerics": {
+        "l0": 0.03, "dt": 0.002, "courant": 0.2,
+        "stages": {"solver": {"type": "pbicgstab"}, "gradient": {"type": "corrected"},
+                   "collision": {"type": "pairwise"}, "friction": {"type": "manning", "n": 0.01}},
+    },
+    "run": {"end_time": 0.06, "progress": False},
+}
+
+
+def _final_state(tmp_path, mps, name):
+    path = mps.write_scene(tmp_path / f"{name}.yaml", DAM_BREAK_3D)
+    out = rundir.create_run_dir(tmp_path / name)
+    summary = run_simulation(resolve_file(path, []), out, progress=False)
+    assert summary["status"] == "completed" and summary["steps"] >= 30
+    return np.load(out / rundir.FINAL_STATE_FILE)
+
+
+def test_two_runs_of_a_3d_dam_break_end_bit_identical(tmp_path, mps):
+    a = _final_state(tmp_path, mps, "first")
+    b = _final_state(tmp_path, mps, "second")
+    assert a["t"] == b["t"] and a["step"] == b["step"]
+    moved = np.abs(a["v"]).max()
+    assert moved > 0.1  # the column is collapsing: the test compares a flow, not a lake at rest
+    for key in ("x", "v", "p", "surface"):
+        assert np.array_equal(a[key], b[key]), key
