@@ -132,14 +132,16 @@ class Simulation:
     dt_max: float = 0.0
 
     # -- stepping -----------------------------------------------------------------------
-    def choose_dt(self, limit: float = math.inf) -> float:
+    def choose_dt(self, limit: float = math.inf, then: float = math.inf) -> float:
         """dt = min(numerics.dt, courant * l0 / max|v|), shortened to land on ``limit`` (s).
 
         The last stretch before ``limit`` is split into two equal steps rather than a full
         step and a remainder: no step is shorter than half the chosen dt.  A remainder of
         a microsecond is what the mixed source (eq. 13) cannot take: its density term's
         velocity correction scales as 1/dt, and one such step threw water 1 m above the
-        surface in Case A.
+        surface in Case A.  ``then`` is the landing after ``limit`` (the end time): when
+        it is less than half a step beyond ``limit``, the step lands on ``then`` instead,
+        since landing on both would leave a sliver between them.
         """
         n = self.res.config.numerics
         dt = n.dt
@@ -149,6 +151,8 @@ class Simulation:
                 dt = min(dt, n.courant * n.l0 / vmax)
         if self.ctx.nu > 0:
             dt = min(dt, 0.2 * n.l0**2 / self.ctx.nu)  # explicit viscous limit
+        if then - limit < 0.5 * (1.0 - 1e-6) * dt:  # exactly half a step away is landed on, as in Outputs.emit
+            limit = then
         remaining = limit - self.t
         if remaining < dt * (1 + 1e-9):
             dt = max(remaining, 1e-12)

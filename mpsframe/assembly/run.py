@@ -479,7 +479,7 @@ def run_simulation(
                 status, reason = "stopped", f"signal {name}" if stop.signum else "request"
                 message = f"stopped by {name} after step {sim.step_index}, at t = {sim.t:.6g} s of end_time = {t_end:g} s"
                 break
-            dt = sim.choose_dt(min(t_end, outputs.next_time()))
+            dt = sim.choose_dt(min(t_end, outputs.next_time()), t_end)
             if clock.first_step_begin is None:
                 clock.first_step_begin = time.perf_counter()
             sim.step(dt)

@@ -1,6 +1,6 @@
 """Step-size choice (Simulation.choose_dt): landing on an output time never takes a
-sliver of a step, because the mixed source's (eq. 13) density term turns a short step
-into a velocity kick of order 1/dt."""
+sliver of a step, nor does an end time just after one, because the mixed source's
+(eq. 13) density term turns a short step into a velocity kick of order 1/dt."""
 from __future__ import annotations
 
 import numpy as np
@@ -87,3 +87,19 @@ def test_two_schedules_a_sliver_apart_take_no_sliver_step(tmp_path, mps):
     assert summary["segments"][-1]["dt_min_s"] == pytest.approx(min(steps))
     snaps = sorted((tmp_path / "run").rglob("*.npz"))
     assert len(snaps) >= 3  # t = 0, ~0.0201, ~0.0402 (and the last frame)
+
+
+def test_an_end_time_a_sliver_after_an_output_takes_no_sliver_step(tmp_path, mps):
+    """end_time 0.0401 s with gauges every 0.02 s: landing on 0.04 s would leave a 1e-4 s
+    step to the end.  The run lands on the end instead and writes the 0.04 s row there."""
+    scene = mps.tiny_scene_dict(run={"end_time": 0.0401, "gauge_interval": 0.02})
+    res = resolve_file(mps.write_scene(tmp_path / "end.yaml", scene))
+    steps: list[float] = []
+    summary = run_simulation(res, rundir.create_run_dir(tmp_path / "run"), progress=False,
+                             on_step=lambda sim: steps.append(sim.dt))
+    assert summary["status"] == "completed" and summary["t_reached"] == pytest.approx(0.0401, abs=1e-12)
+    assert min(steps) >= 0.5 * DT - 1e-12, steps
+    rows = (tmp_path / "run" / "gauges.csv").read_text().splitlines()[1:]
+    times = [float(r.split(",")[0]) for r in rows]
+    assert times[:2] == pytest.approx([0.0, 0.02], abs=1e-12)
+    assert times[-1] == pytest.approx(0.0401, abs=1e-12) and len(times) == 3
