@@ -203,8 +203,9 @@ def test_a_face_through_lattice_centres_counts_the_same_for_any_rounding_of_l0(l
     w = ps.x[ps.type == WALL]
     on_face = np.isclose(np.abs(w[:, 1]), y_face, atol=1e-9)
     assert on_face.any()
-    # both side faces are walls for the whole x-z extent of the inside (7 x 10 centres each, z < 0.6)
-    inside_xz = (w[:, 0] > 0) & (w[:, 0] < 0.4) & (w[:, 2] > 0) & (w[:, 2] < 0.6)
-    assert np.count_nonzero(on_face & inside_xz & (w[:, 1] > 0)) == np.count_nonzero(on_face & inside_xz & (w[:, 1] < 0))
+    # both side faces are walls over the inside's x-z extent: 7 x 10 centres each below z = 0.6 m
+    inside_xz = (w[:, 0] > 0) & (w[:, 0] < 0.4) & (w[:, 2] > 0) & (w[:, 2] < 0.6 - 0.25 * l0)
+    assert np.count_nonzero(on_face & inside_xz & (w[:, 1] > 0)) == 7 * 10
+    assert np.count_nonzero(on_face & inside_xz & (w[:, 1] < 0)) == 7 * 10
     ref = build_particles(sc, 0.4 / 7, 3, 1).counts()
     assert ps.counts() == ref
