@@ -8,11 +8,11 @@ which makes particle counts equal to volume / l0^D.
 Inside solids, points within ``wall_layers`` l0 of the surface become wall particles
 and the next ``dummy_layers`` l0 dummy particles; deeper points are dropped.  A point
 on a surface (a face through lattice centres) is a wall particle, whatever the
-rounding of l0 (:func:`snap_ties`).  Each
-wall and dummy particle carries the unit normal of the nearest solid surface
-(the gradient of the signed distance, pointing out of the solid), which the wall
-boundary model needs.  Fluid fills the fluid boxes outside
-every solid.  Walls may extend ``(wall_layers + dummy_layers) l0`` beyond the domain.
+rounding of l0 (:func:`snap_ties`).  Each wall and dummy particle carries the unit
+normal of the nearest solid surface (the gradient of the signed distance, pointing
+out of the solid), which the wall boundary model needs.  Fluid fills the fluid boxes
+outside every solid.  Walls may extend ``(wall_layers + dummy_layers) l0`` beyond the
+domain.
 """
 from __future__ import annotations
 
