@@ -85,7 +85,8 @@ def build_particles(
     lo = np.asarray(scene.domain.min, float) - margin
     hi = np.asarray(scene.domain.max, float) + margin
     axes = [_axis_points(lo[k], hi[k], l0) for k in range(d)]
-    xs, vs, ts = [], [], []
+    tie = TIE * l0
+    xs, vs, ts, ds = [], [], [], []
     # iterate over slabs of the first axis to bound memory
     rest = [a for a in axes[1:]]
     per_slab = int(np.prod([len(a) for a in rest])) if rest else 1
@@ -101,12 +102,11 @@ def build_particles(
         dummy = (dist <= 0) & (depth >= wall_layers * l0) & (depth < (wall_layers + dummy_layers) * l0)
         fluid = np.zeros(p.shape[0], dtype=bool)
         vel = np.zeros_like(p)
-        in_domain = np.all((p >= dom_lo - TIE * l0) & (p <= dom_hi + TIE * l0), axis=1)
+        in_domain = np.all((p >= dom_lo - tie) & (p <= dom_hi + tie), axis=1)
         for block in scene.fluid:
             # half-open [min, max): a lattice centre on a block face belongs to one block only
-            tol = TIE * l0
-            inside = np.all((p >= np.asarray(block.min) - tol) & (p < np.asarray(block.max) - tol), axis=1)
-            inside &= (dist > 0) & (dist >= clearance - TIE * l0) & in_domain & ~fluid
+            inside = np.all((p >= np.asarray(block.min) - tie) & (p < np.asarray(block.max) - tie), axis=1)
+            inside &= (dist > 0) & (dist >= clearance - tie) & in_domain & ~fluid
             if block.velocity is not None:
                 vel[inside] = np.asarray(block.velocity, float)
             fluid |= inside
@@ -118,17 +118,17 @@ def build_particles(
         xs.append(p[keep])
         vs.append(vel[keep])
         ts.append(t[keep])
+        ds.append(np.where(fluid, 0.0, depth)[keep])
     x = np.concatenate(xs) if xs else np.zeros((0, d))
     v = np.concatenate(vs) if vs else np.zeros((0, d))
     ptype = np.concatenate(ts) if ts else np.zeros(0, np.int8)
+    depth = np.concatenate(ds) if ds else np.zeros(0)
     order = np.argsort(ptype, kind="stable")  # fluid first, then walls, then dummies
-    x, v, ptype = x[order], v[order], ptype[order]
+    x, v, ptype, depth = x[order], v[order], ptype[order], depth[order]
     normal = np.zeros_like(x)
-    depth = np.zeros(x.shape[0])
     solid = ptype != FLUID
     if solid.any():
         normal[solid] = surface_normals(scene.solids, x[solid], 0.25 * l0)
-        depth[solid] = -snap_ties(scene_distance(scene.solids, x[solid]), l0)
     return ParticleSet(np.ascontiguousarray(x), np.ascontiguousarray(v), ptype, normal, depth)
 
 
