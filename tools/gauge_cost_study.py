@@ -46,6 +46,8 @@ def score(run_dir: Path, t_end: float) -> dict:
         "steps": summary["steps"],
         "wall_time_s": summary["wall_time_s"],
         "steps_per_s": summary["steps_per_s"],
+        "solver_iterations_mean": summary.get("solver", {}).get("iterations_mean"),
+        "relative_residual_max": summary.get("solver", {}).get("relative_residual_max"),
         "gauges": {m.gauge: {"arrival_error_s": m.arrival_error_s, "arrival_ok": m.arrival_ok,
                              "nrms": m.nrms, "peak_error_m": m.peak_error_m} for m in result.metrics},
     }
@@ -80,14 +82,14 @@ def main(argv=None) -> int:
     for run in args.run:
         rows.append({"variant": None, **score(run, args.t_end)})
     names = list(rows[0]["gauges"]) if rows else []
-    head = ["l0 (m)", "variant", "particles", "steps", "wall (s)"] + \
+    head = ["l0 (m)", "variant", "particles", "steps", "wall (s)", "solver it/step"] + \
         [f"{g} arrival err (s)" for g in names] + [f"{g} nRMS" for g in names]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in sorted(rows, key=lambda r: -r["l0"]):
         g = r["gauges"]
         cells = [f"{r['l0']:g}", "run" if r["variant"] is None else str(r["variant"]), str(r["particles"]),
-                 str(r["steps"]), f"{r['wall_time_s']:.0f}"]
+                 str(r["steps"]), f"{r['wall_time_s']:.0f}", _fmt(r["solver_iterations_mean"], ".1f")]
         cells += [_fmt(g[n]["arrival_error_s"], "+.2f") for n in names]
         cells += [_fmt(g[n]["nrms"], ".3f") for n in names]
         print("| " + " | ".join(cells) + " |")
