@@ -146,3 +146,17 @@ def test_numba_bicgstab_follows_scipy_iteration():
     theirs = _solver("bicgstab", rtol=1e-8, preconditioner="jacobi")(A, b, np.zeros_like(b))
     assert ours.converged and theirs.converged
     assert abs(ours.iterations - theirs.iterations) <= 1
+
+
+@pytest.mark.parametrize("name", SOLVERS)
+def test_a_looser_tolerance_stops_sooner_and_still_reaches_it(name):
+    """rtol is a stopping rule the solver keeps (README "The PPE tolerance"): at 1e-4 the
+    true residual is at most 1e-4, and the solve takes fewer iterations than at 1e-10.
+    40 x 40 Poisson: more unknowns than AMG's coarsest level, which it solves directly."""
+    A = poisson(40, 1e-3)
+    b = np.random.default_rng(5).standard_normal(A.shape[0])
+    loose = _solver(name, rtol=1e-4)(A, b, np.zeros_like(b))
+    tight = _solver(name, rtol=1e-10)(A, b, np.zeros_like(b))
+    assert loose.converged and tight.converged
+    assert _true_residual(A, loose.x, b) <= 1e-4 * (1 + 1e-6)
+    assert loose.iterations < tight.iterations
