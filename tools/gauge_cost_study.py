@@ -9,8 +9,8 @@ adds finished or stopped run directories of the same scene without re-running th
 0..``--t-end`` by ``mpsframe report``'s definitions (arrival: the config's
 ``report.gauge_threshold_m``; nRMS: RMS difference over the measured peak), so the
 numbers are those the report would print.  Prints a table (arrival error and nRMS per
-gauge, particles, steps, wall time) and writes JSON.  The machine is noisy: compare
-wall times measured in one study, on a quiet machine.
+gauge, particles, steps, wall time, solver iterations per step) and writes JSON.  The
+machine is noisy: compare wall times measured in one study, on a quiet machine.
 
     python tools/gauge_cost_study.py configs/cadam2d.yaml --l0 0.05 0.035 --t-end 12 \
         --runs-dir /tmp/cadam_cost --run RUN_DIR_AT_L0_002 --out cadam2d_cost.json

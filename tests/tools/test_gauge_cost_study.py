@@ -25,11 +25,10 @@ def test_runs_each_l0_and_scores_it_as_the_report_does(tmp_path, mps):
     assert [r["l0"] for r in rows] == [0.05, 0.1]
     assert rows[0]["fluid"] == 100 and rows[1]["fluid"] == 25  # 10 x 10 and 5 x 5 on the 0.5 m block
     assert all(r["status"] == "completed" and r["steps"] == 200 and r["wall_time_s"] > 0 for r in rows)
-    built = json.loads((Path(rows[0]["run_dir"]) / "summary.json").read_text())["particles"]
-    assert rows[0]["particles"] == sum(built.values()) == rows[0]["particles_at_end"]  # no outlet in the tiny tank
-    solver = json.loads((Path(rows[0]["run_dir"]) / "summary.json").read_text())["solver"]
-    assert rows[0]["solver_iterations_mean"] == solver["iterations_mean"] > 0
-    assert rows[0]["relative_residual_max"] == solver["relative_residual_max"] <= 1e-8
+    summary = json.loads((Path(rows[0]["run_dir"]) / "summary.json").read_text())
+    assert rows[0]["particles"] == sum(summary["particles"].values()) == rows[0]["particles_at_end"]  # no outlet in the tiny tank
+    assert rows[0]["solver_iterations_mean"] == summary["solver"]["iterations_mean"] > 0
+    assert rows[0]["relative_residual_max"] == summary["solver"]["relative_residual_max"] <= 1e-8
     assert "| 0.05 | 0 | " in proc.stdout and "g20 nRMS" in proc.stdout
     # the scores are the report's, over the same window
     report = make_report(rows[0]["run_dir"], tmp_path / "rep", log=lambda m: None,
