@@ -32,6 +32,7 @@ from study_output import finish  # tools/study_output.py (tools run as scripts)
 def score(run_dir: Path, t_end: float) -> dict:
     """The report's gauge metrics of ``run_dir`` over 0..t_end, with its summary's cost."""
     summary = json.loads((run_dir / rundir.SUMMARY_FILE).read_text())
+    solver = summary.get("solver", {})  # empty if the run failed before its simulation was built
     result = make_report(run_dir, run_dir / f"report_0_{t_end:g}s", log=lambda msg: None,
                          overrides=[f"report.metrics_until_s={t_end}"])
     config = resolve_file(run_dir / rundir.CONFIG_FILE).config
@@ -46,8 +47,8 @@ def score(run_dir: Path, t_end: float) -> dict:
         "steps": summary["steps"],
         "wall_time_s": summary["wall_time_s"],
         "steps_per_s": summary["steps_per_s"],
-        "solver_iterations_mean": summary.get("solver", {}).get("iterations_mean"),
-        "relative_residual_max": summary.get("solver", {}).get("relative_residual_max"),
+        "solver_iterations_mean": solver.get("iterations_mean"),
+        "relative_residual_max": solver.get("relative_residual_max"),
         "gauges": {m.gauge: {"arrival_error_s": m.arrival_error_s, "arrival_ok": m.arrival_ok,
                              "nrms": m.nrms, "peak_error_m": m.peak_error_m} for m in result.metrics},
     }
