@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from mpsframe.assembly.resolve import resolve_file
+from mpsframe.report.exact import ritter_depth
 from mpsframe.report.shallow_water import PlanGrid, channel, grid_from_scene, simulate
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
@@ -23,18 +24,11 @@ def dam(length=20.0, x_gate=10.0, h0=0.5, dx=0.01, bed=None):
     return channel(x, z, np.where(x < x_gate, h0, 0.0))
 
 
-def ritter_depth(x, t, x_gate, h0):
-    """Ritter (1892): h = (2 c0 - (x - x_gate)/t)^2 / (9 g) between -c0 t and 2 c0 t."""
-    c0 = np.sqrt(G * h0)
-    xi = (x - x_gate) / t
-    return np.where(xi < -c0, h0, np.where(xi > 2 * c0, 0.0, (2 * c0 - xi) ** 2 / (9 * G)))
-
-
 def test_ritter_dry_bed_dam_break():
     p = dam()
     x = p.axes[0]
     t, h = simulate(p, G, 0.0, 1.0, list(x), sample_s=0.5)
-    exact = ritter_depth(x, 1.0, 10.0, 0.5)
+    exact = ritter_depth(x, 1.0, 10.0, 0.5, G)
     err = np.abs(h[-1] - exact)
     assert err.mean() < 0.003 * 0.5, err.mean()  # mean error under 0.3 % of h0
     # where the depth passes the reports' arrival threshold (0.01 m), within 2 % of the

@@ -1,0 +1,21 @@
+"""Exact solutions that the particle and shallow-water models are checked against."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def ritter_depth(x, t: float, x_gate: float, h0: float, g: float) -> np.ndarray:
+    """Depth (m) of Ritter's (1892) dry-bed dam break at positions ``x`` (m), ``t`` (s)
+    after the release of still water h0 (m) held behind ``x_gate`` (m), frictionless:
+    h = (2 c0 - (x - x_gate)/t)^2 / (9 g) between -c0 t and 2 c0 t, c0 = sqrt(g h0)."""
+    c0 = math.sqrt(g * h0)
+    xi = (np.asarray(x, dtype=float) - x_gate) / t
+    return np.where(xi < -c0, h0, np.where(xi > 2 * c0, 0.0, (2 * c0 - xi) ** 2 / (9 * g)))
+
+
+def ritter_position_of_depth(h: float, t: float, x_gate: float, h0: float, g: float) -> float:
+    """Where (m) Ritter's wave is ``h`` (m) deep at ``t`` (s): the inverse of
+    ``ritter_depth`` on its moving part, x_gate + (2 - 3 sqrt(h/h0)) c0 t (0 < h < h0)."""
+    return x_gate + (2.0 - 3.0 * math.sqrt(h / h0)) * math.sqrt(g * h0) * t
