@@ -9,6 +9,13 @@ sliding down would otherwise hit inelastically.  A wall neighbour moves with the
 part of its velocity only: a plate sliding along its own face (a lifting gate) does not
 knock the fluid beside it, as a smooth plate would not.  Velocity changes are
 accumulated and applied together.
+
+``wall_normal`` True makes a wall collision that of a smooth wall: it acts along the
+wall's surface normal instead of the line between the two particles, once per fluid
+particle (its most strongly approached wall neighbour), so it removes velocity into
+the wall and none along it.  Along the line, a sheet sliding over a flat bed that
+sinks below l0 of the wall layer is braked by the wall particles ahead of it: a
+friction of the lattice, not of the physics (tests/core/test_collision.py).
 """
 from __future__ import annotations
 
@@ -21,7 +28,8 @@ from mpsframe.core.operators import distance2
 
 
 @njit(cache=True, parallel=True)
-def collision_velocity_change(x, v, ptype, normal, nbr_start, nbr_index, distance, restitution, with_walls, out):
+def collision_velocity_change(x, v, ptype, normal, nbr_start, nbr_index, distance, restitution, with_walls,
+                              wall_normal, out):
     dim = x.shape[1]
     d2 = distance * distance
     for i in prange(x.shape[0]):
@@ -29,6 +37,8 @@ def collision_velocity_change(x, v, ptype, normal, nbr_start, nbr_index, distanc
             out[i, d] = 0.0
         if ptype[i] != FLUID:
             continue
+        worst = 0.0  # the most negative approach speed into a wall (m/s), wall_normal only
+        j_worst = -1
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_index[k]
             if not with_walls and ptype[j] != FLUID:
@@ -41,6 +51,13 @@ def collision_velocity_change(x, v, ptype, normal, nbr_start, nbr_index, distanc
             if ptype[j] != FLUID:
                 for d in range(dim):
                     wall_n += v[j, d] * normal[j, d]
+                if wall_normal:
+                    into = -wall_n  # speed along the normal (out of the solid), relative to the wall
+                    for d in range(dim):
+                        into += v[i, d] * normal[j, d]
+                    if into < worst:
+                        worst, j_worst = into, j
+                    continue
             vn = 0.0
             for d in range(dim):
                 vj = v[j, d] if ptype[j] == FLUID else wall_n * normal[j, d]
@@ -50,3 +67,6 @@ def collision_velocity_change(x, v, ptype, normal, nbr_start, nbr_index, distanc
             share = 0.5 if ptype[j] == FLUID else 1.0
             for d in range(dim):
                 out[i, d] += share * (1.0 + restitution) * vn * (x[j, d] - x[i, d]) / r
+        if j_worst >= 0:
+            for d in range(dim):
+                out[i, d] -= (1.0 + restitution) * worst * normal[j_worst, d]

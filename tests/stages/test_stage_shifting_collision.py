@@ -163,3 +163,32 @@ def test_pairwise_collision_with_a_moving_wall_feels_only_its_normal_motion():
     st["normal"][1] = [-1.0, 0.0]
     run(st, H.neighbours(x, 2 * H.L0), H.DT)
     assert st["v"][0, 0] == pytest.approx(-(1.0 + e), rel=1e-12) and st["v"][0, 1] == 0.0
+
+
+def test_pairwise_collision_along_the_wall_normal_removes_no_velocity_along_the_wall():
+    """A fluid particle sliding over a flat bed (three wall particles within the collision
+    distance, the bed's normal +y) while sinking into it: along the pair lines the wall
+    particle ahead brakes it; along the normal (``wall_normal``) its speed along the bed
+    is kept and its sinking speed reversed once, times e, however many wall particles
+    are in reach."""
+    ctx = H.make_context(2)
+    ptype = np.array([FLUID, WALL, WALL, WALL], np.int8)
+    x = np.array([[0.0, 0.9 * H.L0], [-0.3 * H.L0, 0.0], [0.0, 0.0], [0.3 * H.L0, 0.0]])
+    v = np.array([[2.0, -0.5], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    result = {}
+    for wall_normal in (False, True):
+        stage, run = _build("collision", "pairwise", ctx, distance=1.0, wall_normal=wall_normal)
+        st = _state(stage, x.copy(), v=v.copy(), ptype=ptype)
+        st["normal"][1:] = [0.0, 1.0]
+        run(st, H.neighbours(x, 2 * H.L0), H.DT)
+        result[wall_normal] = st["v"][0].copy()
+    e = stage.params.restitution
+    assert result[False][0] < 2.0 - 0.1, result[False]  # braked by the wall particle ahead
+    assert result[True][0] == 2.0, result[True]
+    assert result[True][1] == pytest.approx(0.5 * e, rel=1e-12)
+    # moving away from the wall, or along it: untouched
+    for vy in (0.0, 0.5):
+        st = _state(stage, x.copy(), v=np.array([[2.0, vy], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]), ptype=ptype)
+        st["normal"][1:] = [0.0, 1.0]
+        run(st, H.neighbours(x, 2 * H.L0), H.DT)
+        assert np.array_equal(st["v"][0], [2.0, vy])
