@@ -85,5 +85,5 @@ outputs:
 report:
   profile_times: [1.0, 3.0, 5.0, 10.0]
   # G6, in the reservoir, records the release itself: the report fits the shift of the
-  # simulated clock to it (README "The release is on time")
+  # simulated clock to it (docs/validation.md "The release is on time")
   clock_gauge: G6
