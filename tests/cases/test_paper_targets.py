@@ -1,12 +1,14 @@
 """Issue 3's arrival targets, run at the shipped resolutions: behind the ``validation``
-marker (``python -m pytest -m validation``), because they take half an hour, and
+marker (``python -m pytest -m validation``), because together they take 26 minutes, and
 because today they fail (README "Validation", docs/validation.md).
 
 - Case A (configs/cadam2d.yaml, l0 = 0.02 m): every gauge within 0.2 s of the measured
-  arrival. Measured: -0.28 / -0.46 / -0.37 / +0.11 s at P1-P4. About 25 min (to 7.8 s).
+  arrival. Measured: -0.28 / -0.46 / -0.37 / +0.11 s at P1-P4, as the 40 s run gave.
+  About 18 min (to 7.8 s).
 - The building (configs/building3d.yaml, l0 = 0.0571 m): every gauge within 0.3 s.
   Measured: +0.36 / +0.55 / +0.25 / +0.59 s at G1-G4, -0.02 s at G6, and G5 dry at
-  3.1 s (its first stray particle comes at 4.8-5.2 s; measured 2.71 s). About 9 min.
+  3.1 s (its first stray particle comes at 4.8-5.2 s; measured 2.71 s), as the 30 s run
+  gave. About 8 min; both together ran in 1,562 s.
 """
 from __future__ import annotations
 
