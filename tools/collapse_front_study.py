@@ -162,17 +162,18 @@ def draw(results: list[dict], variants: list[list[str]], measured, computed, ref
     print(f"wrote {path}")
 
 
-def print_table(title: str, results: list[dict], variants, T_list, key: str, extra=lambda r: "",
+def print_table(title: str, results: list[dict], variants, T_list, key, extra=lambda r: "",
                 symbol: str = "T", lags: bool = False) -> None:
     """One row per run: the error in % at (at most 13 of) the points, then the largest;
-    with ``lags`` the time lag (in tau) at each point, then the mean."""
+    with ``lags`` the time lag (in tau) at each point, then the mean.  ``key`` names the
+    row's values in a result, or is a function of the result that returns them."""
     show = np.unique(np.linspace(0, len(T_list) - 1, min(13, len(T_list))).round().astype(int))
     print(title)
     print(f"{'variant':<8}{'a/l0':>6}" + "".join(f"{symbol + '=' + format(T_list[i], '.2f'):>10}" for i in show)
           + f"{'mean' if lags else 'max':>8}")
     for r in results:
         k = variants.index(r["overrides"][1:])
-        e = np.array(r[key])
+        e = np.array(key(r) if callable(key) else r[key])
         cells = [f"{e[i]:>+10.3f}" if lags else f"{100 * e[i]:>+10.1f}" for i in show]
         summary = f"{np.nanmean(e):>+8.3f}" if lags else f"{100 * np.abs(e).max():>8.1f}"
         print(f"{k:<8}{r['a_over_l0']:>6.0f}" + "".join(cells) + summary + extra(r))
@@ -239,11 +240,8 @@ def main(argv=None) -> int:
                 "error_unshifted", lambda r: "".join(f"{100 * e:>7.1f}@{s}" for s, e in r["max_abs_error_by_shift"].items())
                 + f"{r['particles']:>10} particles{r['steps']:>7} steps{r['wall_s']:>8.1f} s")
     for d in args.depth:
-        for r in results:
-            r["_body"] = r["error_of_body_front"][f"{d:g}"]
-        print_table(f"front of the body (water at least {d:g} a deep), error in %", results, variants, T_m, "_body")
-    for r in results:
-        r.pop("_body", None)
+        print_table(f"front of the body (water at least {d:g} a deep), error in %", results, variants, T_m,
+                    lambda r, d=d: r["error_of_body_front"][f"{d:g}"])
     print_table("time lag of the front, tau_sim(Z_measured) - tau (negative: the simulated front is ahead)",
                 results, variants, T_m / np.sqrt(results[0]["height_m"] / results[0]["a_m"]), "front_lag_tau",
                 symbol="tau", lags=True)
