@@ -6,8 +6,9 @@ For each Manning n (default: 0 and the config's own friction n) the plan of the 
 is run to ``--t-end`` at each ``--dx``; arrivals use the report's definition (the
 config's report keys: threshold, h(0), a rise where the measured depth rises).
 ``--variant`` adds a group of ``--set`` overrides (';'-separated) run beside the
-config as given; ``--run`` adds the gauges.csv of finished or stopped runs.  Prints a
-table and writes JSON.
+config as given; ``--run`` adds the gauges.csv of finished or stopped runs; ``--width`` runs each
+variant again with the friction on the hydraulic radius of a flume that wide (the side
+walls a 2D scene leaves out).  Prints a table and writes JSON.
 
     python tools/swe_reference.py configs/cadam2d.yaml --run RUN_DIR --out swe.json
 """
@@ -39,6 +40,8 @@ def main(argv=None) -> int:
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--variant", action="append", default=[], help="';'-separated overrides of one variant")
     ap.add_argument("--run", type=Path, action="append", default=[], help="a run directory of the same scene")
+    ap.add_argument("--width", type=float, nargs="+", default=[],
+                    help="flume widths b (m): also run with friction on R = b h / (b + 2 h)")
     ap.add_argument("--out", default="swe_reference.json")
     args = ap.parse_args(argv)
     cfg = resolve_file(args.config).config
@@ -54,15 +57,17 @@ def main(argv=None) -> int:
                 gauge.reference, drop_leading_zeros=rep.drop_leading_zeros)
             measured[gauge.name] = (t_m, h_m)
 
-    def arrivals(t, series) -> dict[str, float | None]:
-        out = {}
+    def scores(t, series) -> tuple[dict[str, float | None], dict[str, float | None]]:
+        """(arrivals, with each gauge's measured one beside it; nRMS) by the report's rules."""
+        arrival, nrms = {}, {}
         for gauge in gauges:
             t_m, h_m = measured.get(gauge.name, (None, None))
             m = compare_gauge(gauge.name, t, series[gauge.name], t_m, h_m, threshold=rep.gauge_threshold_m,
                               persist_s=rep.arrival_persist_s, initial_window_s=rep.initial_window_s)
-            out[gauge.name] = m.arrival_sim_s
-            out[f"{gauge.name}_measured"] = m.arrival_meas_s
-        return out
+            arrival[gauge.name] = m.arrival_sim_s
+            arrival[f"{gauge.name}_measured"] = m.arrival_meas_s
+            nrms[gauge.name] = m.nrms
+        return arrival, nrms
 
     variants = [[]] + [v.split(";") for v in args.variant]
     rows = []
@@ -70,16 +75,19 @@ def main(argv=None) -> int:
         scene_cfg = resolve_file(args.config, overrides).config
         for n in n_values:
             for dx in args.dx:
-                t0 = time.perf_counter()
-                grid = grid_from_scene(scene_cfg.scene, scene_cfg.physics.gravity, dx)
-                t, h = simulate(grid, g, n, args.t_end, [gg.position for gg in gauges])
-                rows.append({"model": f"SWE v{k_var} n={n:g} dx={dx:g}", "variant": k_var, "n": n, "dx": dx,
-                             "wall_s": time.perf_counter() - t0,
-                             "arrival_s": arrivals(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})})
-                print(f"done: {rows[-1]['model']}: {rows[-1]['wall_s']:.1f} s", flush=True)
+                for width in [None, *args.width]:
+                    t0 = time.perf_counter()
+                    grid = grid_from_scene(scene_cfg.scene, scene_cfg.physics.gravity, dx)
+                    t, h = simulate(grid, g, n, args.t_end, [gg.position for gg in gauges], width_m=width)
+                    label = f"SWE v{k_var} n={n:g} dx={dx:g}" + (f" b={width:g}" if width else "")
+                    arrival, nrms = scores(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})
+                    rows.append({"model": label, "variant": k_var, "n": n, "dx": dx, "width_m": width,
+                                 "wall_s": time.perf_counter() - t0, "arrival_s": arrival, "nrms": nrms})
+                    print(f"done: {rows[-1]['model']}: {rows[-1]['wall_s']:.1f} s", flush=True)
     for run_dir in args.run:
         t, series = run_gauges(run_dir)
-        rows.append({"model": f"run {run_dir.name}", "run": str(run_dir), "arrival_s": arrivals(t, series)})
+        arrival, nrms = scores(t, series)
+        rows.append({"model": f"run {run_dir.name}", "run": str(run_dir), "arrival_s": arrival, "nrms": nrms})
     names = [gg.name for gg in gauges]
 
     def cell(a: dict, name: str) -> str:
@@ -94,6 +102,11 @@ def main(argv=None) -> int:
     for r in rows:
         meas = "".join(f"{r['arrival_s'][f'{n}_measured'] or float('nan'):7.2f}" for n in names)
         print(f"{r['model']:<36}" + "".join(f"{cell(r['arrival_s'], n):>15}" for n in names) + f"   measured: {meas}")
+    print(f"nRMS of h(t) over the record (RMS difference / measured peak)\n{'model':<36}"
+          + "".join(f"{name:>15}" for name in names))
+    for r in rows:
+        print(f"{r['model']:<36}" + "".join(f"{'-' if r['nrms'][n] is None else format(r['nrms'][n], '.3f'):>15}"
+                                            for n in names))
     return finish(variants, args.out, {"config": str(args.config), "threshold_m": rep.gauge_threshold_m,
                                  "gravity": g, "measured_arrival_s": meas, "rows": rows})
 

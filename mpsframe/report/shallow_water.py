@@ -6,7 +6,10 @@ the flumes' source papers use, over the scene's own plan — 1D along x for a 2D
     (h u)_t + div(h u u + g h^2 / 2 I) = -g h grad z - g n^2 |u| u / h^(1/3)
 
 with h the depth (m), u the depth-averaged velocity (m/s), z the bed (m) and n Manning's
-coefficient (s m^-1/3).  Finite volumes on a uniform grid, first order in space and
+coefficient (s m^-1/3).  For a channel (a 2D scene) of a given flume width b the
+friction may act on the hydraulic radius R = b h / (b + 2 h) in place of h, so that
+the side walls' share of the wetted perimeter brakes the flow too:
+-g n^2 |u| u h / R^(4/3) (the cross-section-averaged Saint-Venant friction slope).  Finite volumes on a uniform grid, first order in space and
 time, fluxes in x and y from the same state: HLL on the hydrostatic reconstruction of
 Audusse et al. (2004, SIAM J. Sci. Comput. 25:2050-2065), which keeps a lake at rest
 over any bed at rest and depths non-negative; the tangential momentum upwinded with the
@@ -180,9 +183,14 @@ def _step(h, qx, qy, grid, g, cfl):
 
 
 def simulate(grid: PlanGrid, g: float, manning: float, t_end: float, gauges: list,
-             sample_s: float = 0.01, cfl: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
+             sample_s: float = 0.01, cfl: float = 0.4,
+             width_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Depth (m) at each gauge's plan position every ``sample_s`` up to ``t_end`` (s):
-    returns (t [k], h [k, gauges]).  ``g`` (m/s^2) > 0; ``manning`` 0 for a smooth bed."""
+    returns (t [k], h [k, gauges]).  ``g`` (m/s^2) > 0; ``manning`` 0 for a smooth bed;
+    ``width_m``: the flume's width b (m) for friction on the hydraulic radius (module
+    docstring), None for a wide channel (R = h)."""
+    if width_m is not None and width_m <= 0.0:
+        raise ValueError(f"width_m must be > 0 (got {width_m})")
     h = grid.depth.astype(float).copy()
     qx, qy = np.zeros_like(h), np.zeros_like(h)
     cells = tuple(np.array(ix) for ix in zip(*[grid.cell_of(np.atleast_1d(p)) for p in gauges]))
@@ -195,8 +203,9 @@ def simulate(grid: PlanGrid, g: float, manning: float, t_end: float, gauges: lis
         h, qx, qy, dt = _step(h, qx, qy, grid, g, cfl)
         if k_fric > 0.0:
             hh = np.maximum(h, DRY_M)
+            radius = hh if width_m is None else width_m * hh / (width_m + 2.0 * hh)
             speed = np.hypot(qx, qy) / hh
-            factor = 1.0 / (1.0 + dt * k_fric * speed / hh ** (4.0 / 3.0))
+            factor = 1.0 / (1.0 + dt * k_fric * speed / radius ** (4.0 / 3.0))
             qx, qy = qx * factor, qy * factor
         t += dt
         while k < times.size and times[k] <= t:

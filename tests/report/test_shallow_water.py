@@ -113,3 +113,18 @@ def test_refuses_a_scene_without_downward_gravity_along_the_last_axis():
     cfg = resolve_file(CONFIGS / "collapse2d.yaml", ["physics.gravity=[9.8, 0.0]"]).config
     with pytest.raises(ValueError, match="gravity"):
         grid_from_scene(cfg.scene, cfg.physics.gravity, 0.05)
+
+
+def test_side_walls_brake_a_narrow_flume_and_vanish_in_a_wide_one():
+    """Friction on the hydraulic radius b h / (b + 2 h): a very wide flume is the wide
+    channel (R -> h) to the sample, a narrow one delays the front."""
+    p = dam()
+    gauge = [13.0]
+    t, wide = simulate(p, G, 0.0125, 2.0, gauge)
+    _, very_wide = simulate(p, G, 0.0125, 2.0, gauge, width_m=1e6)
+    _, narrow = simulate(p, G, 0.0125, 2.0, gauge, width_m=0.1)  # R ~ 0.7 h at the front
+    assert np.abs(very_wide - wide).max() < 1e-5
+    arrival = lambda h: t[np.argmax(h[:, 0] > 0.01)]  # noqa: E731
+    assert arrival(narrow) > arrival(wide) + 0.05, (arrival(narrow), arrival(wide))  # 0.11 s
+    with pytest.raises(ValueError, match="width_m"):
+        simulate(p, G, 0.0125, 0.1, gauge, width_m=0.0)
