@@ -18,7 +18,9 @@ from _gauge_record import arrival_errors
 
 
 def missed(errors: dict, tolerance_s: float) -> dict:
-    return {name: e for name, e in errors.items() if e is None or abs(e) > tolerance_s}
+    """Gauges beyond the tolerance; 1e-9 s of float slack, as the report's arrival_ok
+    (arrivals lie on sample grids: 2.10 - 1.80 is 0.30000000000000004)."""
+    return {name: e for name, e in errors.items() if e is None or abs(e) > tolerance_s + 1e-9}
 
 
 @pytest.mark.validation

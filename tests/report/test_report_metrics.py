@@ -23,6 +23,18 @@ def test_shifted_copy_gives_the_shift_as_arrival_error():
     assert m.arrival_ok is False  # beyond the default 0.3 s tolerance
 
 
+def test_an_error_at_the_tolerance_on_the_sample_grid_meets_it():
+    """2.10 - 1.80 is 0.30000000000000004 in floating point: printed +0.30, within 0.3 s;
+    one sample more is not."""
+    grid = np.round(np.arange(0.0, 6.0, 0.05), 2)
+    step = lambda t, t0: np.where(t >= t0 - 1e-12, 0.1, 0.0)  # noqa: E731
+    at = compare_gauge("G3", grid, step(grid, 2.10), grid, step(grid, 1.80), arrival_tolerance_s=0.3)
+    assert at.arrival_error_s > 0.3 and f"{at.arrival_error_s:+.2f}" == "+0.30"
+    assert at.arrival_ok is True
+    beyond = compare_gauge("G3", grid, step(grid, 2.15), grid, step(grid, 1.80), arrival_tolerance_s=0.3)
+    assert beyond.arrival_ok is False
+
+
 def test_scaled_copy_gives_peak_error_and_identical_gives_zero():
     m = compare_gauge("P", T, 1.2 * wave(T), T, wave(T))
     assert m.peak_error_m == pytest.approx(0.08, abs=1e-6)
