@@ -6,9 +6,10 @@ For each Manning n (default: 0 and the config's own friction n) the plan of the 
 is run to ``--t-end`` at each ``--dx``; arrivals use the report's definition (the
 config's report keys: threshold, h(0), a rise where the measured depth rises).
 ``--variant`` adds a group of ``--set`` overrides (';'-separated) run beside the
-config as given; ``--run`` adds the gauges.csv of finished or stopped runs; ``--width`` runs each
-variant again with the friction on the hydraulic radius of a flume that wide (the side
-walls a 2D scene leaves out).  Prints a table and writes JSON.
+config as given; ``--run`` adds the gauges.csv of finished or stopped runs;
+``--width`` runs each variant again with the friction on the hydraulic radius of a
+flume that wide (the side walls a 2D scene leaves out).  Prints a table (arrivals,
+then nRMS) and writes JSON.
 
     python tools/swe_reference.py configs/cadam2d.yaml --run RUN_DIR --out swe.json
 """

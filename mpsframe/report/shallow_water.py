@@ -9,7 +9,8 @@ with h the depth (m), u the depth-averaged velocity (m/s), z the bed (m) and n M
 coefficient (s m^-1/3).  For a channel (a 2D scene) of a given flume width b the
 friction may act on the hydraulic radius R = b h / (b + 2 h) in place of h, so that
 the side walls' share of the wetted perimeter brakes the flow too:
--g n^2 |u| u h / R^(4/3) (the cross-section-averaged Saint-Venant friction slope).  Finite volumes on a uniform grid, first order in space and
+-g n^2 |u| u h / R^(4/3) (the cross-section-averaged Saint-Venant friction slope).
+Finite volumes on a uniform grid, first order in space and
 time, fluxes in x and y from the same state: HLL on the hydrostatic reconstruction of
 Audusse et al. (2004, SIAM J. Sci. Comput. 25:2050-2065), which keeps a lake at rest
 over any bed at rest and depths non-negative; the tangential momentum upwinded with the
