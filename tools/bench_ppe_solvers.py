@@ -24,6 +24,7 @@ from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.numba_bicgstab import NumbaBiCGSTAB, pbicgstab_jacobi
+from mpsframe.stages.solver.scipy_krylov import relative_residual
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
 CAPTURED: list = []  # the (A, b, x0) of the latest solve
@@ -68,19 +69,14 @@ def main(argv=None) -> int:
         sim.step(sim.choose_dt())
     A, b, x0 = CAPTURED
     A.sort_indices()
-    nb = float(np.linalg.norm(b))
-
-    def residual(x):
-        return float(np.linalg.norm(b - A @ x) / nb)
-
     rows = []
-    best = {"setup_ms": [], "solve_ms": []}
+    solve_ms = []
     for _ in range(args.repeat):  # the first call also loads numba's cache
         t0 = time.perf_counter()
         x, it, ok = pbicgstab_jacobi(A.indptr, A.indices, A.data, A.diagonal(), b, x0, rtol, 5000)
-        best["solve_ms"].append(1e3 * (time.perf_counter() - t0))
-    rows.append({"method": "pbicgstab (Jacobi, numba)", "setup_ms": 0.0, "solve_ms": min(best["solve_ms"]),
-                 "iterations": int(it), "residual": residual(x), "converged": bool(ok)})
+        solve_ms.append(1e3 * (time.perf_counter() - t0))
+    rows.append({"method": "pbicgstab (Jacobi, numba)", "setup_ms": 0.0, "solve_ms": min(solve_ms),
+                 "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok)})
     for name, make in HIERARCHIES.items():
         setup, solve = [], []
         for _ in range(args.repeat):
@@ -91,8 +87,9 @@ def main(argv=None) -> int:
             x = ml.solve(b, x0=x0, tol=rtol, accel="bicgstab", maxiter=500, residuals=history)
             setup.append(1e3 * (t1 - t0))
             solve.append(1e3 * (time.perf_counter() - t1))
+        residual = relative_residual(A, x, b)
         rows.append({"method": f"BiCGSTAB + V-cycle of {name}", "setup_ms": min(setup), "solve_ms": min(solve),
-                     "iterations": len(history) - 1, "residual": residual(x), "converged": residual(x) <= 10 * rtol,
+                     "iterations": len(history) - 1, "residual": residual, "converged": residual <= 10 * rtol,
                      "levels": [int(level.A.shape[0]) for level in ml.levels]})
     print(f"{args.config} {' '.join(args.overrides)}: the PPE of step {args.steps}, {A.shape[0]} unknowns, "
           f"{A.nnz} non-zeros, rtol {rtol:g}; fastest of {args.repeat}")

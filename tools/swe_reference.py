@@ -76,9 +76,9 @@ def main(argv=None) -> int:
         scene_cfg = resolve_file(args.config, overrides).config
         for n in n_values:
             for dx in args.dx:
+                grid = grid_from_scene(scene_cfg.scene, scene_cfg.physics.gravity, dx)
                 for width in [None, *args.width]:
                     t0 = time.perf_counter()
-                    grid = grid_from_scene(scene_cfg.scene, scene_cfg.physics.gravity, dx)
                     t, h = simulate(grid, g, n, args.t_end, [gg.position for gg in gauges], width_m=width)
                     label = f"SWE v{k_var} n={n:g} dx={dx:g}" + (f" b={width:g}" if width else "")
                     arrival, nrms = scores(t, {gg.name: h[:, k] for k, gg in enumerate(gauges)})

@@ -27,9 +27,13 @@ from pathlib import Path
 import numpy as np
 
 _EPS_M = 1e-9  # float slack on the threshold comparison, m
-# float slack on the arrival tolerance, s: arrivals lie on sample grids (e.g. 2.10 - 1.80
-# is 0.30000000000000004), and an error printed as +0.30 meets a 0.3 s tolerance
-_EPS_S = 1e-9
+_EPS_S = 1e-9  # float slack on the arrival tolerance, s (see arrival_within)
+
+
+def arrival_within(error_s: float, tolerance_s: float) -> bool:
+    """|error| <= tolerance (s), with float slack: arrivals lie on sample grids (2.10 - 1.80
+    is 0.30000000000000004), and an error printed as +0.30 meets a 0.3 s tolerance."""
+    return abs(error_s) <= tolerance_s + _EPS_S
 
 
 @dataclass
@@ -140,7 +144,7 @@ def compare_gauge(name: str, t_sim: np.ndarray, h_sim: np.ndarray,
     m.arrival_sim_s = arrival_time(t_sim, h_sim, threshold, b_sim, persist_s, direction)
     if m.arrival_sim_s is not None and m.arrival_meas_s is not None:
         m.arrival_error_s = m.arrival_sim_s - m.arrival_meas_s
-        m.arrival_ok = abs(m.arrival_error_s) <= arrival_tolerance_s + _EPS_S
+        m.arrival_ok = arrival_within(m.arrival_error_s, arrival_tolerance_s)
     if t_sim.size:
         t0, t1 = max(t_sim[0], t_meas[0]), min(t_sim[-1], t_meas[-1])
         if t0 <= t1:

@@ -16,11 +16,12 @@ import pytest
 
 from _gauge_record import arrival_errors
 
+from mpsframe.report.metrics import arrival_within
+
 
 def missed(errors: dict, tolerance_s: float) -> dict:
-    """Gauges beyond the tolerance; 1e-9 s of float slack, as the report's arrival_ok
-    (arrivals lie on sample grids: 2.10 - 1.80 is 0.30000000000000004)."""
-    return {name: e for name, e in errors.items() if e is None or abs(e) > tolerance_s + 1e-9}
+    """Gauges beyond the tolerance, judged as the report's arrival_ok."""
+    return {name: e for name, e in errors.items() if e is None or not arrival_within(e, tolerance_s)}
 
 
 @pytest.mark.validation
