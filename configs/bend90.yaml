@@ -52,7 +52,10 @@ numerics:
   laplacian: corrected_limited
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba (the matrix is not symmetric)
+    # BiCGSTAB (the matrix is not symmetric) preconditioned by a cell-aggregation multigrid
+    # V-cycle with two Jacobi sweeps: the solve 2.6x and the step 1.6x faster than Jacobi's at
+    # l0 = 0.02 m (docs/performance.md); {type: pbicgstab} is Jacobi's, as the l0 = 0.04 m figures
+    solver: {type: pbicgstab_multigrid, sweeps: 2}
     collision: {type: pairwise, distance: 1.0}
 run:
   end_time: 10.0

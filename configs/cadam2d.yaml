@@ -40,7 +40,10 @@ numerics:
   laplacian: corrected
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba, on every core (the corrected Laplacian is not symmetric)
+    # BiCGSTAB (the corrected Laplacian is not symmetric) preconditioned by a cell-aggregation
+    # multigrid V-cycle: 12 iterations per solve instead of Jacobi's 220 at l0 = 0.02 m, the
+    # solve 2.9x and the step 1.8x faster (docs/performance.md); {type: pbicgstab} is Jacobi's
+    solver: {type: pbicgstab_multigrid}
     # bed resistance over the water column, n of the data's source model (README
     # "Validation": without it the surge reaches P2 and P3 1.1 and 1.5 s early)
     friction: {type: manning, n: 0.0125}

@@ -1,12 +1,13 @@
-"""PPE solver benchmark: the numba Jacobi-BiCGSTAB against algebraic-multigrid
-preconditioning (pyamg) on one real pressure system of a scene.
+"""PPE solver benchmark: the numba Jacobi-BiCGSTAB against multigrid preconditioning
+on one real pressure system of a scene.
 
 Runs the config for ``--steps`` steps with its own solver, keeps the PPE system
-(A, b and the first guess) of the last step, and then solves that system with each
-method ``--repeat`` times, to the config's relative tolerance: ``pbicgstab`` (the
-shipped 2D/3D solver) and BiCGSTAB preconditioned by one V-cycle of a pyamg hierarchy
-(smoothed aggregation or Ruge-Stuben), whose setup is built for every matrix as a step
-would have to.  Prints setup and solve milliseconds, iterations and the true residual,
+(A, b, the first guess and the unknowns' positions) of the last step, and then solves
+that system with each method ``--repeat`` times, to the config's relative tolerance:
+``pbicgstab`` (Jacobi), ``pbicgstab_multigrid`` (the cell-aggregation V-cycle compiled
+with numba, 1 and 2 sweeps), and BiCGSTAB preconditioned by one V-cycle of a pyamg
+hierarchy (smoothed aggregation or Ruge-Stuben).  Every hierarchy is built for the
+matrix, as a step has to.  Prints setup and solve milliseconds, iterations and the true residual,
 and writes JSON.  Single systems, so compare the methods' ratios within one run.
 
     python tools/bench_ppe_solvers.py configs/cadam2d.yaml --steps 500 --out bench_ppe.json
@@ -23,11 +24,13 @@ import pyamg
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.registry import register
+from mpsframe.stages.solver.cell_multigrid import build_hierarchy
 from mpsframe.stages.solver.numba_bicgstab import NumbaBiCGSTAB, pbicgstab_jacobi
+from mpsframe.stages.solver.numba_bicgstab_multigrid import MultigridParams, bicgstab_multigrid
 from mpsframe.stages.solver.scipy_krylov import relative_residual
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
-CAPTURED: list = []  # the (A, b, x0) of the latest solve
+CAPTURED: list = []  # the (A, b, x0, positions) of the latest solve
 
 
 @register
@@ -35,12 +38,13 @@ class CapturingBiCGSTAB(NumbaBiCGSTAB):
     """``pbicgstab`` that keeps a copy of the system it solved (for this benchmark)."""
 
     name = "bench_capturing_pbicgstab"
+    uses_positions = True
 
     def build(self, ctx):
         solve = super().build(ctx)
 
-        def capturing(A, b, x0):
-            CAPTURED[:] = [A.tocsr().copy(), np.array(b, dtype=float), np.array(x0, dtype=float)]
+        def capturing(A, b, x0, positions):
+            CAPTURED[:] = [A.tocsr().copy(), np.array(b, dtype=float), np.array(x0, dtype=float), np.array(positions)]
             return solve(A, b, x0)
 
         return capturing
@@ -67,7 +71,7 @@ def main(argv=None) -> int:
     sim = build_simulation(res)
     for _ in range(args.steps):
         sim.step(sim.choose_dt())
-    A, b, x0 = CAPTURED
+    A, b, x0, positions = CAPTURED
     A.sort_indices()
     rows = []
     solve_ms = []
@@ -77,6 +81,19 @@ def main(argv=None) -> int:
         solve_ms.append(1e3 * (time.perf_counter() - t0))
     rows.append({"method": "pbicgstab (Jacobi, numba)", "setup_ms": 0.0, "solve_ms": min(solve_ms),
                  "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok)})
+    mg = MultigridParams()
+    for sweeps in (1, 2):
+        setup, solve = [], []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            h = build_hierarchy(A.indptr, A.indices, A.data, positions, mg.cell * sim.ctx.l0, mg.max_coarse)
+            t1 = time.perf_counter()
+            x, it, ok = bicgstab_multigrid(A.indptr, A.indices, A.data, b, x0, rtol, 500, *h, mg.omega, sweeps, mg.scale)
+            setup.append(1e3 * (t1 - t0))
+            solve.append(1e3 * (time.perf_counter() - t1))
+        rows.append({"method": f"pbicgstab_multigrid, {sweeps} sweep(s)", "setup_ms": min(setup), "solve_ms": min(solve),
+                     "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok),
+                     "levels": [int(n) for n in np.diff(h.row_off)]})
     for name, make in HIERARCHIES.items():
         setup, solve = [], []
         for _ in range(args.repeat):

@@ -312,11 +312,13 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     phases.append(Phase("ppe_matrix", ppe_matrix, ("x", "v", "type", "normal", "surface", "source")))
 
+    solver_uses_positions = stages["solver"].uses_positions
+
     def ppe_solve(dt):
         A, b, rows = system["A"], system["b"], system["rows"]
         x0 = np.empty(rows.shape[0])
         gather_pressure(st["p"], rows, x0)
-        result = solve(A, b, x0)
+        result = solve(A, b, x0, st["x"][rows]) if solver_uses_positions else solve(A, b, x0)
         sim.solver_stats.add(result.iterations, result.residual, rows.shape[0], A.nnz)
         if not result.converged:
             raise StepFailure(

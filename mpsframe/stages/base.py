@@ -60,6 +60,9 @@ class Stage:
     writes: ClassVar[tuple[str, ...]] = ()
     #: solvers only: True when the method needs a symmetric matrix (CG and its kin)
     requires_symmetric: ClassVar[bool] = False
+    #: solvers only: True when the solve also takes the unknowns' positions (m), one row
+    #: per unknown: ``solve(A, b, x0, positions)`` (a geometric multigrid needs them)
+    uses_positions: ClassVar[bool] = False
 
     def __init__(self, params: StageParams | None = None):
         self.params = params if params is not None else self.Params()

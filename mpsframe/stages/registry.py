@@ -13,7 +13,7 @@ _BUILTINS = {
     "ppe_source": ("mpsframe.stages.ppe_source.mixed", "mpsframe.stages.ppe_source.density"),
     "gradient": ("mpsframe.stages.gradient.conservative", "mpsframe.stages.gradient.koshizuka", "mpsframe.stages.gradient.corrected_khayyer2011"),
     "solver": ("mpsframe.stages.solver.scipy_krylov", "mpsframe.stages.solver.amg", "mpsframe.stages.solver.numba_cg",
-               "mpsframe.stages.solver.numba_bicgstab"),
+               "mpsframe.stages.solver.numba_bicgstab", "mpsframe.stages.solver.numba_bicgstab_multigrid"),
     "collision": ("mpsframe.stages.collision.none", "mpsframe.stages.collision.pairwise"),
     "shifting": ("mpsframe.stages.shifting.none", "mpsframe.stages.shifting.fickian"),
     "friction": ("mpsframe.stages.friction.none", "mpsframe.stages.friction.log_law", "mpsframe.stages.friction.manning"),

@@ -18,13 +18,20 @@ SOLVERS = H.names("solver")
 
 
 def poisson(n: int, shift: float) -> sp.csr_matrix:
-    """5-point Laplacian (Dirichlet) on an n x n grid, plus shift * I."""
+    """5-point Laplacian (Dirichlet) on an n x n grid, plus shift * I; row i n + j is the
+    grid point at (i, j) l0 (``grid_positions``)."""
     T = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
     I = sp.identity(n)
     return (sp.kron(T, I) + sp.kron(I, T) + shift * sp.identity(n * n)).tocsr()
 
 
-def mps_ppe_matrix() -> sp.csr_matrix:
+def grid_positions(n: int) -> np.ndarray:
+    """Positions (m) of the rows of ``poisson(n)`` and ``convection_diffusion(n)``."""
+    return H.block((n, n))[0]
+
+
+def mps_ppe_matrix():
+    """The PPE of a 16 x 12 block whose top layer is free surface, and its rows' positions."""
     ctx = H.make_context(2)
     shape = (16, 12)
     x, idx = H.block(shape)
@@ -39,26 +46,36 @@ def mps_ppe_matrix() -> sp.csr_matrix:
                                                      ctx.re_lap, coef, q, np.zeros(x.shape[0]), ctx.rho, ctx.gravity, H.DT, ctx.n0_lap)
     A = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
     assert rows == shape[0] * (shape[1] - 1)
-    return A
+    return A, x[por]
 
 
-SYSTEMS = {"poisson20": lambda: poisson(20, 1e-2), "mps_ppe": mps_ppe_matrix}
+SYSTEMS = {"poisson20": lambda: (poisson(20, 1e-2), grid_positions(20)), "mps_ppe": mps_ppe_matrix}
 
 
 def _solver(name, **params):
+    """The stage's solve(A, b, x0, positions); positions reach only a stage that declares
+    ``uses_positions`` (the pipeline's rule)."""
     cls = REGISTRIES["solver"].get(name)
-    return cls(cls.Params(**params)).build(None)
+    solve = cls(cls.Params(**params)).build(H.bare_context(2))
+
+    def call(A, b, x0, positions=None):
+        if cls.uses_positions:
+            n = A.shape[0]
+            return solve(A, b, x0, grid_positions(int(round(np.sqrt(n)))) if positions is None else positions)
+        return solve(A, b, x0)
+
+    return call
 
 
 @pytest.fixture(scope="module", params=list(SYSTEMS))
 def system(request):
-    A = SYSTEMS[request.param]()
+    A, positions = SYSTEMS[request.param]()
     assert abs(A - A.T).max() <= 1e-12 * abs(A).max()
     # SPD by Gershgorin: symmetric, positive diagonal, strictly diagonally dominant
     diag = A.diagonal()
     off = np.asarray(abs(A).sum(axis=1)).ravel() - np.abs(diag)
     assert np.all(diag > off)
-    return A
+    return A, positions
 
 
 def _true_residual(A, x, b):
@@ -67,12 +84,12 @@ def _true_residual(A, x, b):
 
 @pytest.mark.parametrize("name", SOLVERS)
 def test_matches_spsolve(name, system):
-    A = system
+    A, positions = system
     rng = np.random.default_rng(11)
     b = rng.standard_normal(A.shape[0]) * 1e3
     exact = spla.spsolve(A.tocsc(), b)
     for x0 in (np.zeros_like(b), rng.standard_normal(A.shape[0])):
-        res = _solver(name, rtol=1e-10)(A, b, x0.copy())
+        res = _solver(name, rtol=1e-10)(A, b, x0.copy(), positions)
         assert isinstance(res, SolveResult)
         assert res.converged
         assert res.x.shape == b.shape
@@ -84,10 +101,10 @@ def test_matches_spsolve(name, system):
 
 @pytest.mark.parametrize("name", SOLVERS)
 def test_zero_rhs_gives_zero(name, system):
-    A = system
+    A, positions = system
     n = A.shape[0]
     for x0 in (np.zeros(n), np.random.default_rng(5).standard_normal(n)):
-        res = _solver(name, rtol=1e-10)(A, np.zeros(n), x0.copy())
+        res = _solver(name, rtol=1e-10)(A, np.zeros(n), x0.copy(), positions)
         assert res.converged
         assert np.abs(res.x).max() <= 1e-8 * max(1.0, np.abs(x0).max())
 
@@ -95,7 +112,7 @@ def test_zero_rhs_gives_zero(name, system):
 @pytest.mark.parametrize("name", SOLVERS)
 def test_empty_system(name):
     A = sp.csr_matrix((0, 0))
-    res = _solver(name)(A, np.zeros(0), np.zeros(0))
+    res = _solver(name)(A, np.zeros(0), np.zeros(0), np.zeros((0, 2)))
     assert res.converged and res.x.shape == (0,)
 
 

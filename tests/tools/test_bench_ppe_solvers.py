@@ -19,7 +19,7 @@ def test_every_method_solves_the_kept_system(tmp_path, mps):
     data = json.loads(out.read_text())
     assert data["unknowns"] > 200 and data["rtol"] == 1e-8  # the 20 x 20 block less its surface layer
     rows = data["rows"]
-    assert rows[0]["method"].startswith("pbicgstab") and len(rows) == 4
+    assert rows[0]["method"].startswith("pbicgstab") and len(rows) == 6
     assert all(r["converged"] and r["residual"] <= 1e-7 for r in rows), rows
     # a multigrid preconditioner needs far fewer iterations than Jacobi (its cost per
     # iteration is what the benchmark is for)
