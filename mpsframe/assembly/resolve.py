@@ -59,7 +59,22 @@ def load_plugins(cfg: Config, base_dir: Path, lines: LineMap, source: str) -> No
             raise ConfigError(f"invalid config: {format_location(('plugins', k), lines, source)}: {exc}.") from None
 
 
-def _instantiate(registry, choice, loc: tuple, lines: LineMap, source: str):
+def _unknown_parameter_hint(err: ValidationError, impl, loc: tuple, retyped: frozenset) -> str:
+    """For an unknown key in a stage's section: the parameters that stage has, and, when
+    ``--set`` changed the section's ``type`` (the old type's parameters stay behind), the
+    override that replaces the whole section instead."""
+    if not any(e["type"] == "extra_forbidden" for e in err.errors()):
+        return ""
+    names = ", ".join(impl.Params.model_fields) or "none"
+    hint = f" The {impl.kind} '{impl.name}' takes: {names}."
+    dotted = ".".join(str(p) for p in loc)
+    if dotted in retyped:
+        hint += (f" --set {dotted}.type= keeps the section's other keys; to switch the stage, give the "
+                 f"whole section: --set \"{dotted}={{type: {impl.name}}}\".")
+    return hint
+
+
+def _instantiate(registry, choice, loc: tuple, lines: LineMap, source: str, retyped: frozenset = frozenset()):
     try:
         impl = registry.get(choice.type)
     except RegistryError as exc:
@@ -67,19 +82,23 @@ def _instantiate(registry, choice, loc: tuple, lines: LineMap, source: str):
     try:
         params = impl.Params.model_validate(choice.params())
     except ValidationError as err:
-        raise ConfigError(explain_validation_error(err, lines, source, prefix=loc)) from None
+        raise ConfigError(explain_validation_error(err, lines, source, prefix=loc)
+                          + _unknown_parameter_hint(err, impl, loc, retyped)) from None
     return impl(params)
 
 
-def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", base_dir: Path | None = None) -> Resolved:
-    """Load plugins, then instantiate every stage and sink of ``cfg``."""
+def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", base_dir: Path | None = None,
+            retyped: frozenset = frozenset()) -> Resolved:
+    """Load plugins, then instantiate every stage and sink of ``cfg``.  ``retyped``: the
+    dotted sections whose ``type`` a ``--set`` override changed (for error hints)."""
     lines = lines or {}
     load_plugins(cfg, base_dir or Path.cwd(), lines, source)
     stages = {
-        kind: _instantiate(REGISTRIES[kind], getattr(cfg.numerics.stages, kind), ("numerics", "stages", kind), lines, source)
+        kind: _instantiate(REGISTRIES[kind], getattr(cfg.numerics.stages, kind), ("numerics", "stages", kind), lines, source,
+                           retyped)
         for kind in STAGE_KINDS
     }
-    sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source) for k, out in enumerate(cfg.outputs)]
+    sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source, retyped) for k, out in enumerate(cfg.outputs)]
     for kind, stage in stages.items():
         problem = stage.scene_problem(cfg)
         if problem:
@@ -100,6 +119,8 @@ def resolve_file(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Res
     """Read, override and fully validate a scene file (both phases)."""
     path = Path(path)
     cfg, _, lines = load_config(path, overrides)
-    res = resolve(cfg, lines, path.name, path.resolve().parent)
+    retyped = frozenset(key.split("=", 1)[0].strip()[:-len(".type")] for key in overrides
+                        if key.split("=", 1)[0].strip().endswith(".type"))
+    res = resolve(cfg, lines, path.name, path.resolve().parent, retyped)
     res.source = path
     return res

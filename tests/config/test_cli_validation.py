@@ -70,6 +70,27 @@ def test_unknown_stage_lists_valid_names(tmp_path, capsys, mps):
     assert "cg (built-in)" in msg and "bicgstab" in msg
 
 
+def test_unknown_stage_parameter_lists_the_stages_parameters(tmp_path, capsys, mps):
+    scene = mps.tiny_scene_dict(numerics={"stages": {"solver": {"type": "pbicgstab", "sweeps": 2}}})
+    code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", scene)])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "numerics.stages.solver.sweeps" in msg and "The solver 'pbicgstab' takes: rtol, maxiter." in msg
+    assert "whole section" not in msg  # the type came from the file, not from --set
+
+
+def test_set_stage_type_that_leaves_old_parameters_says_how_to_switch(tmp_path, capsys, mps):
+    scene = mps.tiny_scene_dict(numerics={"stages": {"solver": {"type": "pbicgstab_multigrid", "sweeps": 2}}})
+    path = mps.write_scene(tmp_path / "scene.yaml", scene)
+    code, err = _main(capsys, ["check", path, "--set", "numerics.stages.solver.type=pbicgstab"])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "numerics.stages.solver.sweeps" in msg
+    assert '--set "numerics.stages.solver={type: pbicgstab}"' in msg
+    # and the form it suggests is accepted
+    assert _main(capsys, ["check", path, "--set", "numerics.stages.solver={type: pbicgstab}"])[0] == 0
+
+
 @pytest.mark.parametrize("override,needle", [
     ("numerics.l0", "must look like key.path=value"),
     ("numerics.l0=[1,", "not valid YAML"),
