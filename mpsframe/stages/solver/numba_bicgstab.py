@@ -4,7 +4,9 @@ The same iteration as scipy's ``bicgstab`` with ``preconditioner: jacobi`` (righ
 preconditioning, converged on the true residual |b - A x| / |b|), for the
 non-symmetric PPE of ``numerics.laplacian: corrected``.  scipy runs each of the two
 sparse products per iteration on one core with Python between the vector updates;
-here the products and the fused updates run in parallel loops.
+here the products and the fused updates run in parallel loops.  The iteration,
+``right_preconditioned_bicgstab``, is the one ``pbicgstab_multigrid`` runs with a
+V-cycle in place of D^-1.
 Usage: ``solver: {type: pbicgstab, rtol: 1.0e-8, maxiter: 2000}``.
 """
 from __future__ import annotations
@@ -14,24 +16,24 @@ from numba import njit, prange
 
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
-from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, krylov_solve_function, dot, matvec, matvec_dot, matvec_dots
+from mpsframe.stages.solver.cell_multigrid import v_cycle
+from mpsframe.stages.solver.numba_kernels import (NumbaKrylovParams, dot, krylov_solve_function, matvec, matvec_dot,
+                                                  matvec_dots)
 
 
 @njit(cache=True, parallel=True)
-def _new_search_direction(p, r, v, beta, omega, inv_diag, phat):
-    """p = r + beta (p - omega v), phat = D^-1 p."""
+def _new_direction(p, r, v, beta, omega):
+    """p = r + beta (p - omega v)."""
     for i in prange(p.shape[0]):
         p[i] = r[i] + beta * (p[i] - omega * v[i])
-        phat[i] = inv_diag[i] * p[i]
 
 
 @njit(cache=True, parallel=True)
-def _half_step(r, v, alpha, inv_diag, s, shat):
-    """s = r - alpha v, shat = D^-1 s; returns s . s."""
+def _half_step(r, v, alpha, s):
+    """s = r - alpha v; returns s . s."""
     ss = 0.0
     for i in prange(r.shape[0]):
         s[i] = r[i] - alpha * v[i]
-        shat[i] = inv_diag[i] * s[i]
         ss += s[i] * s[i]
     return ss
 
@@ -55,18 +57,39 @@ def _add_scaled(x, alpha, y):
         x[i] += alpha * y[i]
 
 
-@njit(cache=True)
-def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
-    """Solve A x = b (A square CSR, non-zero diagonal); returns (x, iterations, converged).
+@njit(cache=True, parallel=True)
+def _jacobi(inv_diag, r, z):
+    """z = D^-1 r."""
+    for i in prange(r.shape[0]):
+        z[i] = inv_diag[i] * r[i]
 
-    A breakdown (rho or omega reaching zero before convergence) returns converged=False."""
+
+@njit(cache=True)
+def _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                  coarse_inv, r, z, xw, bw, tw, omega, sweeps, scale, multigrid):
+    """z = M^-1 r: one V-cycle of the hierarchy (:mod:`cell_multigrid`), or Jacobi's D^-1."""
+    if multigrid:
+        v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                coarse_inv, r, z, xw, bw, tw, omega, sweeps, scale)
+    else:
+        _jacobi(inv_diag, r, z)
+
+
+@njit(cache=True)
+def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
+                                  ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
+                                  omega, sweeps, scale, multigrid):
+    """Solve A x = b (CSR) by BiCGSTAB with right preconditioning, converged on
+    |r| <= rtol |b|; returns (x, iterations, converged).  The preconditioner is one
+    V-cycle of the given hierarchy when ``multigrid``, else Jacobi with ``inv_diag``
+    (the other hierarchy arrays then go unread).  A breakdown (rho or omega reaching
+    zero before convergence) returns converged=False."""
     n = b.shape[0]
     bnorm = np.sqrt(dot(b, b))
     if bnorm == 0.0:  # the solution is x = 0 (as scipy returns)
         return np.zeros(n), 0, True
     target = rtol * bnorm
     x = x0.copy()
-    inv_diag = 1.0 / diag
     r = np.empty(n)
     matvec(indptr, indices, data, x, r)
     for i in range(n):
@@ -81,33 +104,51 @@ def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     s = np.empty(n)
     shat = np.empty(n)
     t = np.empty(n)
+    work = row_off[-1] if multigrid else 0
+    xw, bw, tw = np.empty(work), np.empty(work), np.empty(work)
     rho_prev = 1.0
     alpha = 1.0
-    omega = 1.0
+    w = 1.0
     for it in range(1, maxiter + 1):
         if rho == 0.0:
             return x, it, False
-        beta = (rho / rho_prev) * (alpha / omega)
-        _new_search_direction(p, r, v, beta, omega, inv_diag, phat)
+        beta = (rho / rho_prev) * (alpha / w)
+        _new_direction(p, r, v, beta, w)
+        _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                      coarse_inv, p, phat, xw, bw, tw, omega, sweeps, scale, multigrid)
         sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
         if sv == 0.0:
             return x, it, False
         alpha = rho / sv
-        ss = _half_step(r, v, alpha, inv_diag, s, shat)
+        ss = _half_step(r, v, alpha, s)
         if np.sqrt(ss) <= target:
             _add_scaled(x, alpha, phat)
             return x, it, True
+        _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                      coarse_inv, s, shat, xw, bw, tw, omega, sweeps, scale, multigrid)
         ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
         if tt == 0.0:
             return x, it, False
-        omega = ts / tt
+        w = ts / tt
         rho_prev = rho
-        rr, rho = _full_step(x, r, s, t, phat, shat, alpha, omega, r_shadow)
+        rr, rho = _full_step(x, r, s, t, phat, shat, alpha, w, r_shadow)
         if np.sqrt(rr) <= target:
             return x, it, True
-        if omega == 0.0:
+        if w == 0.0:
             return x, it, False
     return x, maxiter, False
+
+
+@njit(cache=True)
+def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
+    """Solve A x = b (A square CSR, non-zero diagonal ``diag``) by Jacobi-preconditioned
+    BiCGSTAB; returns (x, iterations, converged)."""
+    no_int = np.zeros(0, dtype=np.int64)
+    no_float = np.zeros(0)
+    row_off = np.array([0, b.shape[0]], dtype=np.int64)
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
+                                         no_int, no_int, no_int, no_float, no_int, 1.0 / diag, no_int, no_int, no_int,
+                                         no_int, row_off, np.zeros((0, 0)), 1.0, 1, 1.0, False)
 
 
 @register

@@ -13,13 +13,14 @@ Usage: ``solver: {type: pbicgstab_multigrid, rtol: 1.0e-8}``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from pydantic import Field
 
 from mpsframe.stages.base import BuildContext, SolveResult, Stage
 from mpsframe.stages.registry import register
-from mpsframe.stages.solver.cell_multigrid import build_hierarchy, v_cycle
-from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, dot, matvec, matvec_dot, matvec_dots
+from mpsframe.stages.solver.cell_multigrid import build_hierarchy
+from mpsframe.stages.solver.numba_bicgstab import right_preconditioned_bicgstab
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams
 from mpsframe.stages.solver.scipy_krylov import relative_residual
 
 
@@ -32,101 +33,15 @@ class MultigridParams(NumbaKrylovParams):
     max_coarse: int = Field(200, ge=1, le=5000, description="rows of the coarsest level, inverted densely")
 
 
-@njit(cache=True, parallel=True)
-def _new_direction(p, r, v, beta, omega):
-    """p = r + beta (p - omega v)."""
-    for i in prange(p.shape[0]):
-        p[i] = r[i] + beta * (p[i] - omega * v[i])
-
-
-@njit(cache=True, parallel=True)
-def _half_step(r, v, alpha, s):
-    """s = r - alpha v; returns s . s."""
-    ss = 0.0
-    for i in prange(r.shape[0]):
-        s[i] = r[i] - alpha * v[i]
-        ss += s[i] * s[i]
-    return ss
-
-
-@njit(cache=True, parallel=True)
-def _full_step(x, r, s, t, phat, shat, alpha, omega, r_shadow):
-    """x += alpha phat + omega shat, r = s - omega t; returns (r . r, r_shadow . r)."""
-    rr = 0.0
-    rho = 0.0
-    for i in prange(x.shape[0]):
-        x[i] += alpha * phat[i] + omega * shat[i]
-        r[i] = s[i] - omega * t[i]
-        rr += r[i] * r[i]
-        rho += r_shadow[i] * r[i]
-    return rr, rho
-
-
-@njit(cache=True, parallel=True)
-def _add_scaled(x, alpha, y):
-    for i in prange(x.shape[0]):
-        x[i] += alpha * y[i]
-
-
 @njit(cache=True)
 def bicgstab_multigrid(indptr, indices, data, b, x0, rtol, maxiter,
                        ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
                        omega, sweeps, scale):
-    """Solve A x = b (CSR) with the V-cycle of the given hierarchy as right preconditioner;
-    returns (x, iterations, converged).  A breakdown returns converged=False."""
-    n = b.shape[0]
-    bnorm = np.sqrt(dot(b, b))
-    if bnorm == 0.0:
-        return np.zeros(n), 0, True
-    target = rtol * bnorm
-    x = x0.copy()
-    r = np.empty(n)
-    matvec(indptr, indices, data, x, r)
-    for i in range(n):
-        r[i] = b[i] - r[i]
-    rho = dot(r, r)
-    if np.sqrt(rho) <= target:
-        return x, 0, True
-    r_shadow = r.copy()
-    p = np.zeros(n)
-    v = np.zeros(n)
-    phat = np.empty(n)
-    s = np.empty(n)
-    shat = np.empty(n)
-    t = np.empty(n)
-    work = row_off[-1]
-    xw, bw, tw = np.empty(work), np.empty(work), np.empty(work)
-    rho_prev = 1.0
-    alpha = 1.0
-    w = 1.0
-    for it in range(1, maxiter + 1):
-        if rho == 0.0:
-            return x, it, False
-        beta = (rho / rho_prev) * (alpha / w)
-        _new_direction(p, r, v, beta, w)
-        v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
-                p, phat, xw, bw, tw, omega, sweeps, scale)
-        sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
-        if sv == 0.0:
-            return x, it, False
-        alpha = rho / sv
-        ss = _half_step(r, v, alpha, s)
-        if np.sqrt(ss) <= target:
-            _add_scaled(x, alpha, phat)
-            return x, it, True
-        v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
-                s, shat, xw, bw, tw, omega, sweeps, scale)
-        ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
-        if tt == 0.0:
-            return x, it, False
-        w = ts / tt
-        rho_prev = rho
-        rr, rho = _full_step(x, r, s, t, phat, shat, alpha, w, r_shadow)
-        if np.sqrt(rr) <= target:
-            return x, it, True
-        if w == 0.0:
-            return x, it, False
-    return x, maxiter, False
+    """Solve A x = b (CSR) with the V-cycle of the given hierarchy (:class:`Hierarchy`,
+    unpacked) as right preconditioner; returns (x, iterations, converged)."""
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
+                                         ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                                         coarse_inv, omega, sweeps, scale, True)
 
 
 @register
