@@ -22,18 +22,22 @@ from mpsframe.stages.solver.numba_kernels import (NumbaKrylovParams, dot, krylov
 
 
 @njit(cache=True, parallel=True)
-def _new_direction(p, r, v, beta, omega):
-    """p = r + beta (p - omega v)."""
+def _new_direction(p, r, v, beta, omega, jacobi, inv_diag, phat):
+    """p = r + beta (p - omega v); with ``jacobi`` also phat = D^-1 p (fused: one pass)."""
     for i in prange(p.shape[0]):
         p[i] = r[i] + beta * (p[i] - omega * v[i])
+        if jacobi:
+            phat[i] = inv_diag[i] * p[i]
 
 
 @njit(cache=True, parallel=True)
-def _half_step(r, v, alpha, s):
-    """s = r - alpha v; returns s . s."""
+def _half_step(r, v, alpha, s, jacobi, inv_diag, shat):
+    """s = r - alpha v, with ``jacobi`` also shat = D^-1 s; returns s . s."""
     ss = 0.0
     for i in prange(r.shape[0]):
         s[i] = r[i] - alpha * v[i]
+        if jacobi:
+            shat[i] = inv_diag[i] * s[i]
         ss += s[i] * s[i]
     return ss
 
@@ -57,33 +61,15 @@ def _add_scaled(x, alpha, y):
         x[i] += alpha * y[i]
 
 
-@njit(cache=True, parallel=True)
-def _jacobi(inv_diag, r, z):
-    """z = D^-1 r."""
-    for i in prange(r.shape[0]):
-        z[i] = inv_diag[i] * r[i]
-
-
-@njit(cache=True)
-def _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                  coarse_inv, r, z, xw, bw, tw, omega, sweeps, scale, multigrid):
-    """z = M^-1 r: one V-cycle of the hierarchy (:mod:`cell_multigrid`), or Jacobi's D^-1."""
-    if multigrid:
-        v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                coarse_inv, r, z, xw, bw, tw, omega, sweeps, scale)
-    else:
-        _jacobi(inv_diag, r, z)
-
-
 @njit(cache=True)
 def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
                                   ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
                                   omega, sweeps, scale, multigrid):
     """Solve A x = b (CSR) by BiCGSTAB with right preconditioning, converged on
     |r| <= rtol |b|; returns (x, iterations, converged).  The preconditioner is one
-    V-cycle of the given hierarchy when ``multigrid``, else Jacobi with ``inv_diag``
-    (the other hierarchy arrays then go unread).  A breakdown (rho or omega reaching
-    zero before convergence) returns converged=False."""
+    V-cycle of the given hierarchy when ``multigrid``, else Jacobi with ``inv_diag``,
+    fused into the vector updates (the other hierarchy arrays then go unread).  A
+    breakdown (rho or omega reaching zero before convergence) returns converged=False."""
     n = b.shape[0]
     bnorm = np.sqrt(dot(b, b))
     if bnorm == 0.0:  # the solution is x = 0 (as scipy returns)
@@ -113,19 +99,21 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
         if rho == 0.0:
             return x, it, False
         beta = (rho / rho_prev) * (alpha / w)
-        _new_direction(p, r, v, beta, w)
-        _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                      coarse_inv, p, phat, xw, bw, tw, omega, sweeps, scale, multigrid)
+        _new_direction(p, r, v, beta, w, not multigrid, inv_diag, phat)
+        if multigrid:
+            v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                    coarse_inv, p, phat, xw, bw, tw, omega, sweeps, scale)
         sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
         if sv == 0.0:
             return x, it, False
         alpha = rho / sv
-        ss = _half_step(r, v, alpha, s)
+        ss = _half_step(r, v, alpha, s, not multigrid, inv_diag, shat)
         if np.sqrt(ss) <= target:
             _add_scaled(x, alpha, phat)
             return x, it, True
-        _precondition(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                      coarse_inv, s, shat, xw, bw, tw, omega, sweeps, scale, multigrid)
+        if multigrid:
+            v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
+                    coarse_inv, s, shat, xw, bw, tw, omega, sweeps, scale)
         ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
         if tt == 0.0:
             return x, it, False
