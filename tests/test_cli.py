@@ -151,6 +151,24 @@ def test_status_lines_without_tty(tmp_path, capsys, monkeypatch, mps, tiny_scene
     assert lines and all("steps/s" in ln and "ETA" in ln for ln in lines)
 
 
+def test_status_line_shows_the_recent_rate_of_a_run_that_slowed_down(monkeypatch):
+    import mpsframe.assembly.run as run
+
+    clock = [0.0]
+    monkeypatch.setattr(run.time, "perf_counter", lambda: clock[0])
+    buf = io.StringIO()
+    progress = run.Progress(0.0, 100.0, False, buf)
+    progress.start(0.0, 0)
+    steps = 0
+    for second in range(1, 301):  # 10 steps/s for 200 s, then 1 step/s
+        clock[0] = float(second)
+        steps += 10 if second <= 200 else 1
+        progress.update(second / 10.0, steps)
+    last = buf.getvalue().splitlines()[-1]
+    # the average since the start is 2,100 / 300 s = 7 steps/s; the last minute ran 1
+    assert "7.0 steps/s (1.0 in the last 60 s)" in last, last
+
+
 def test_progress_bar_on_a_stream():
     from mpsframe.assembly.run import Progress
 

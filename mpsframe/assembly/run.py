@@ -21,6 +21,7 @@ import signal
 import sys
 import threading
 import time
+from collections import deque
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +39,7 @@ from mpsframe.sinks.base import Frame, RunInfo, ScheduleClock, SinkHost, freeze
 from mpsframe.sinks.gauges_csv import GaugesCsv, GaugesCsvParams
 
 STATUS_EVERY_S = 10.0  # wall seconds between status lines / summary.json refreshes
+RECENT_S = 60.0  # wall seconds over which the status line's current rate is taken
 
 
 # -- stop requests (signals) ----------------------------------------------------------------
@@ -163,6 +165,7 @@ class Progress:
         self._shown = t0
         self._t_rate, self._steps_rate = t0, 0
         self._last: tuple[float, int] | None = None
+        self._recent: deque[tuple[float, int]] = deque()  # (wall s, steps) of recent status lines
         if bar:
             from tqdm import tqdm
 
@@ -173,6 +176,7 @@ class Progress:
         """Measure rates from here (call after the first step, which compiles)."""
         self.wall0 = self._last_line = time.perf_counter()
         self._t_rate, self._steps_rate = t, steps
+        self._recent = deque([(self.wall0, steps)])
 
     def rates(self, t: float, steps: int) -> tuple[float, float]:
         """(steps per wall second, estimated wall seconds left)."""
@@ -180,6 +184,16 @@ class Progress:
         sim_rate = (t - self._t_rate) / el
         eta = (self.t1 - t) / sim_rate if sim_rate > 0 else math.inf
         return (steps - self._steps_rate) / el, eta
+
+    def recent_rate(self, now: float, steps: int) -> tuple[float, float]:
+        """(steps per wall second over about the last RECENT_S, the seconds it spans):
+        the average since the start hides a run that has sped up or slowed down."""
+        self._recent.append((now, steps))
+        while len(self._recent) > 2 and now - self._recent[1][0] >= RECENT_S:
+            self._recent.popleft()
+        w0, s0 = self._recent[0]
+        span = now - w0
+        return ((steps - s0) / span if span > 0 else math.nan), span
 
     def update(self, t: float, steps: int) -> bool:
         """Advance; True when a status line was due (the caller may refresh files)."""
@@ -195,9 +209,11 @@ class Progress:
             self._last_line = now
             if self.bar is None:
                 sps, eta = self.rates(t, steps)
+                recent, span = self.recent_rate(now, steps)
                 frac = (t - self.t0) / (self.t1 - self.t0)
+                now_part = f" ({recent:.1f} in the last {span:.0f} s)" if now - self.wall0 > 1.5 * span else ""
                 print(f"mpsframe: t = {t:.4f} of {self.t1:.4f} s ({100 * frac:.1f}%), step {steps}, "
-                      f"{sps:.1f} steps/s, ETA {_hms(eta)}", file=self.stream, flush=True)
+                      f"{sps:.1f} steps/s{now_part}, ETA {_hms(eta)}", file=self.stream, flush=True)
             return True
         return False
 
