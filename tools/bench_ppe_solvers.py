@@ -88,7 +88,7 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             h = build_hierarchy(A.indptr, A.indices, A.data, positions, mg.cell * sim.ctx.l0, mg.max_coarse)
             t1 = time.perf_counter()
-            x, it, ok = bicgstab_multigrid(A.indptr, A.indices, A.data, b, x0, rtol, 500, *h, mg.omega, sweeps, mg.scale)
+            x, it, ok = bicgstab_multigrid(A.indptr, A.indices, A.data, b, x0, rtol, 500, h, mg.omega, sweeps, mg.scale)
             setup.append(1e3 * (t1 - t0))
             solve.append(1e3 * (time.perf_counter() - t1))
         rows.append({"method": f"pbicgstab_multigrid, {sweeps} sweep(s)", "setup_ms": min(setup), "solve_ms": min(solve),

@@ -364,3 +364,10 @@ def v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, ms
         else:
             _ascend(ip[ip_off[k - 1]:ip_off[k]], ix[nz_off[k - 1]:nz_off[k]], dv[nz_off[k - 1]:nz_off[k]],
                     inv_diag[a:e], x, b, tw[a:e], agg[a:e], xw[e:c], omega, sweeps, scale)
+
+
+@njit(cache=True)
+def v_cycle_of(indptr, indices, data, h, r, z, xw, bw, tw, omega, sweeps, scale):
+    """:func:`v_cycle` with the hierarchy ``h`` passed as one :class:`Hierarchy`."""
+    v_cycle(indptr, indices, data, h.ip, h.ip_off, h.ix, h.dv, h.nz_off, h.inv_diag, h.agg, h.mstart, h.ms_off,
+            h.members, h.row_off, h.coarse_inv, r, z, xw, bw, tw, omega, sweeps, scale)

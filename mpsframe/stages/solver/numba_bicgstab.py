@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from mpsframe.stages.base import BuildContext, Stage
 from mpsframe.stages.registry import register
-from mpsframe.stages.solver.cell_multigrid import v_cycle
+from mpsframe.stages.solver.cell_multigrid import v_cycle_of
 from mpsframe.stages.solver.numba_kernels import (NumbaKrylovParams, dot, krylov_solve_function, matvec, matvec_dot,
                                                   matvec_dots)
 
@@ -62,14 +62,15 @@ def _add_scaled(x, alpha, y):
 
 
 @njit(cache=True)
-def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
-                                  ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
-                                  omega, sweeps, scale, multigrid):
+def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, inv_diag, hierarchy, omega, sweeps,
+                                  scale):
     """Solve A x = b (CSR) by BiCGSTAB with right preconditioning, converged on
     |r| <= rtol |b|; returns (x, iterations, converged).  The preconditioner is one
-    V-cycle of the given hierarchy when ``multigrid``, else Jacobi with ``inv_diag``,
-    fused into the vector updates (the other hierarchy arrays then go unread).  A
-    breakdown (rho or omega reaching zero before convergence) returns converged=False."""
+    V-cycle of ``hierarchy`` (a :class:`Hierarchy`; ``inv_diag`` its level-0 part), or,
+    with ``hierarchy=None``, Jacobi with ``inv_diag`` fused into the vector updates.
+    numba prunes the branches on ``hierarchy is None`` by its type, so the Jacobi
+    version compiles no V-cycle.  A breakdown (rho or omega reaching zero before
+    convergence) returns converged=False."""
     n = b.shape[0]
     bnorm = np.sqrt(dot(b, b))
     if bnorm == 0.0:  # the solution is x = 0 (as scipy returns)
@@ -90,7 +91,11 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
     s = np.empty(n)
     shat = np.empty(n)
     t = np.empty(n)
-    work = row_off[-1] if multigrid else 0
+    jacobi = hierarchy is None
+    if hierarchy is None:
+        work = 0
+    else:
+        work = hierarchy.row_off[-1]
     xw, bw, tw = np.empty(work), np.empty(work), np.empty(work)
     rho_prev = 1.0
     alpha = 1.0
@@ -99,21 +104,19 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
         if rho == 0.0:
             return x, it, False
         beta = (rho / rho_prev) * (alpha / w)
-        _new_direction(p, r, v, beta, w, not multigrid, inv_diag, phat)
-        if multigrid:
-            v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                    coarse_inv, p, phat, xw, bw, tw, omega, sweeps, scale)
+        _new_direction(p, r, v, beta, w, jacobi, inv_diag, phat)
+        if hierarchy is not None:
+            v_cycle_of(indptr, indices, data, hierarchy, p, phat, xw, bw, tw, omega, sweeps, scale)
         sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
         if sv == 0.0:
             return x, it, False
         alpha = rho / sv
-        ss = _half_step(r, v, alpha, s, not multigrid, inv_diag, shat)
+        ss = _half_step(r, v, alpha, s, jacobi, inv_diag, shat)
         if np.sqrt(ss) <= target:
             _add_scaled(x, alpha, phat)
             return x, it, True
-        if multigrid:
-            v_cycle(indptr, indices, data, ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                    coarse_inv, s, shat, xw, bw, tw, omega, sweeps, scale)
+        if hierarchy is not None:
+            v_cycle_of(indptr, indices, data, hierarchy, s, shat, xw, bw, tw, omega, sweeps, scale)
         ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
         if tt == 0.0:
             return x, it, False
@@ -131,12 +134,7 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
 def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     """Solve A x = b (A square CSR, non-zero diagonal ``diag``) by Jacobi-preconditioned
     BiCGSTAB; returns (x, iterations, converged)."""
-    no_int = np.zeros(0, dtype=np.int64)
-    no_float = np.zeros(0)
-    row_off = np.array([0, b.shape[0]], dtype=np.int64)
-    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
-                                         no_int, no_int, no_int, no_float, no_int, 1.0 / diag, no_int, no_int, no_int,
-                                         no_int, row_off, np.zeros((0, 0)), 1.0, 1, 1.0, False)
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, 1.0 / diag, None, 1.0, 1, 1.0)
 
 
 @register

@@ -34,14 +34,10 @@ class MultigridParams(NumbaKrylovParams):
 
 
 @njit(cache=True)
-def bicgstab_multigrid(indptr, indices, data, b, x0, rtol, maxiter,
-                       ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off, coarse_inv,
-                       omega, sweeps, scale):
-    """Solve A x = b (CSR) with the V-cycle of the given hierarchy (:class:`Hierarchy`,
-    unpacked) as right preconditioner; returns (x, iterations, converged)."""
-    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter,
-                                         ip, ip_off, ix, dv, nz_off, inv_diag, agg, mstart, ms_off, members, row_off,
-                                         coarse_inv, omega, sweeps, scale, True)
+def bicgstab_multigrid(indptr, indices, data, b, x0, rtol, maxiter, h, omega, sweeps, scale):
+    """Solve A x = b (CSR) with one V-cycle of the hierarchy ``h`` (:class:`Hierarchy`)
+    as right preconditioner; returns (x, iterations, converged)."""
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, h.inv_diag, h, omega, sweeps, scale)
 
 
 @register
@@ -62,7 +58,7 @@ class NumbaBiCGSTABMultigrid(Stage):
             h = build_hierarchy(A.indptr, A.indices, A.data, positions, cell_m, p.max_coarse)
             x, iterations, converged = bicgstab_multigrid(
                 A.indptr, A.indices, A.data, np.ascontiguousarray(b, dtype=np.float64),
-                np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, *h, p.omega, p.sweeps, p.scale,
+                np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, h, p.omega, p.sweeps, p.scale,
             )
             residual = relative_residual(A, x, b)
             return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * p.rtol)
