@@ -19,6 +19,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+import scipy.sparse as sp
 from numba import njit, prange
 
 from mpsframe.stages.solver.numba_kernels import row_dot
@@ -161,9 +162,7 @@ def build_hierarchy(indptr, indices, data, pos, cell_m: float, max_coarse: int) 
         dv.append(c_dv)
     levels = len(aggs)
     n_coarse = ip[-1].shape[0] - 1
-    dense = np.zeros((n_coarse, n_coarse))
-    for I in range(n_coarse):
-        dense[I, ix[-1][ip[-1][I]:ip[-1][I + 1]]] += dv[-1][ip[-1][I]:ip[-1][I + 1]]
+    dense = sp.csr_matrix((dv[-1], ix[-1], ip[-1]), shape=(n_coarse, n_coarse)).toarray()  # sums duplicates
     try:
         coarse_inv = np.linalg.inv(dense)
     except np.linalg.LinAlgError:  # a singular coarsest level still gives a usable preconditioner
