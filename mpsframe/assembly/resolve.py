@@ -119,8 +119,8 @@ def resolve_file(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Res
     """Read, override and fully validate a scene file (both phases)."""
     path = Path(path)
     cfg, _, lines = load_config(path, overrides)
-    retyped = frozenset(key.split("=", 1)[0].strip()[:-len(".type")] for key in overrides
-                        if key.split("=", 1)[0].strip().endswith(".type"))
+    keys = [item.split("=", 1)[0].strip() for item in overrides]
+    retyped = frozenset(key[:-len(".type")] for key in keys if key.endswith(".type"))
     res = resolve(cfg, lines, path.name, path.resolve().parent, retyped)
     res.source = path
     return res

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 import lattice_helpers as H
 from mpsframe.stages.registry import REGISTRIES
-from mpsframe.stages.solver.cell_multigrid import build_hierarchy, cell_aggregates, galerkin_coarse, v_cycle
+from mpsframe.stages.solver.cell_multigrid import build_hierarchy, cell_aggregates, galerkin_coarse, v_cycle_of
 from physics._sim import simulation
 from stages.test_stage_solvers import grid_positions, poisson
 
@@ -42,11 +42,23 @@ def test_galerkin_coarse_matrix_is_t_transpose_a_t():
     np.testing.assert_allclose(coarse, (T.T @ A @ T).toarray(), rtol=1e-12, atol=1e-12)
 
 
+def test_a_matrix_small_enough_is_inverted_whole_with_its_duplicate_entries_summed():
+    """CSR may hold a column twice in a row (scipy sums such entries); the dense
+    coarsest level must sum them too, or the V-cycle inverts a different matrix."""
+    indptr = np.array([0, 3, 5, 7], dtype=np.int64)
+    indices = np.array([0, 0, 1, 0, 1, 1, 2], dtype=np.int64)  # (0, 0) twice
+    data = np.array([2.0, 1.5, -1.0, -1.0, 3.0, -0.5, 2.5])
+    A = sp.csr_matrix((data, indices, indptr), shape=(3, 3))
+    h = build_hierarchy(indptr, indices, data, np.zeros((3, 2)), 1.0, 200)
+    assert h.row_off.tolist() == [0, 3]  # no coarse level: the matrix itself is inverted
+    np.testing.assert_allclose(h.coarse_inv @ A.toarray(), np.eye(3), atol=1e-12)
+
+
 def _apply(A, h, r, **kw):
     work = h.row_off[-1]
     z = np.empty_like(r)
-    v_cycle(A.indptr, A.indices, A.data, *h, r, z, np.empty(work), np.empty(work), np.empty(work), kw.get("omega", 0.8), kw.get("sweeps", 2),
-            kw.get("scale", 1.5))
+    v_cycle_of(A.indptr, A.indices, A.data, h, r, z, np.empty(work), np.empty(work), np.empty(work),
+               kw.get("omega", 0.8), kw.get("sweeps", 2), kw.get("scale", 1.5))
     return z
 
 

@@ -20,8 +20,7 @@ from mpsframe.stages.base import BuildContext, SolveResult, Stage
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.cell_multigrid import build_hierarchy
 from mpsframe.stages.solver.numba_bicgstab import right_preconditioned_bicgstab
-from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams
-from mpsframe.stages.solver.scipy_krylov import relative_residual
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, judged_result
 
 
 class MultigridParams(NumbaKrylovParams):
@@ -60,7 +59,6 @@ class NumbaBiCGSTABMultigrid(Stage):
                 A.indptr, A.indices, A.data, np.ascontiguousarray(b, dtype=np.float64),
                 np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, h, p.omega, p.sweeps, p.scale,
             )
-            residual = relative_residual(A, x, b)
-            return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * p.rtol)
+            return judged_result(A, x, b, iterations, converged, p.rtol)
 
         return solve

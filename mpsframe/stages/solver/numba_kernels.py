@@ -69,6 +69,14 @@ def dot(a, b):
     return s
 
 
+def judged_result(A, x, b, iterations, converged, rtol: float) -> SolveResult:
+    """A compiled Krylov kernel's answer as a SolveResult: the recursive residual can
+    drift from the true one, so the true |b - A x| / |b| is reported and must be within
+    10 rtol for the solve to count as converged."""
+    residual = relative_residual(A, x, b)
+    return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * rtol)
+
+
 def krylov_solve_function(kernel, params: NumbaKrylovParams):
     """The stage's ``solve(A, b, x0) -> SolveResult`` around a compiled
     ``kernel(indptr, indices, data, diag, b, x0, rtol, maxiter) -> (x, iterations, converged)``."""
@@ -81,8 +89,6 @@ def krylov_solve_function(kernel, params: NumbaKrylovParams):
             A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
             np.ascontiguousarray(x0, dtype=np.float64), params.rtol, params.maxiter,
         )
-        # the recursive residual can drift from the true one; report and judge the true one
-        residual = relative_residual(A, x, b)
-        return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * params.rtol)
+        return judged_result(A, x, b, iterations, converged, params.rtol)
 
     return solve
