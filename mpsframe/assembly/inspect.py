@@ -24,6 +24,9 @@ from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 MIB = 1024.0 * 1024.0
 NEIGHBOUR_INDEX_BYTES = 4  # int32 entries of the CSR neighbour list (core/neighbours.py)
 PPE_ENTRY_BYTES = 12  # float64 value + int32 column index per CSR non-zero
+# what a run's process holds besides the scene (Python, numpy, scipy, numba and the compiled
+# kernels): 192-206 MiB peak resident for collapse2d and bend90 at l0 = 0.1 m (twenty-first session)
+RUNTIME_BASELINE_MIB = 200
 
 
 def _fmt_params(params: BaseModel) -> str:
@@ -41,13 +44,16 @@ def schedule_text(params: BaseModel, default_every_s: float) -> str:
 
 # -- check ---------------------------------------------------------------------------------------------
 def memory_estimate(sim) -> dict[str, float]:
-    """Bytes of the particle arrays, the neighbour list and the PPE matrix (estimates).
+    """Bytes of the particle arrays, the neighbour list, the PPE matrix and the solver's
+    workspace (estimates).
 
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
     it is shorter; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
     for the domain height H.  PPE matrix: fluid rows x (1 + lattice points within
-    re_laplacian) x 12 B (wall particles carry no unknown).
+    re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
+    chosen solver stage says one solve of that size allocates (its vectors, a multigrid
+    hierarchy; ``Stage.workspace_bytes``).
     """
     from mpsframe.core.lattice import stencil_offsets
 
@@ -68,8 +74,10 @@ def memory_estimate(sim) -> dict[str, float]:
         nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
+    solver = int(sim.res.stages["solver"].workspace_bytes(ctx, rows, nnz))
     return {"particle_arrays": arrays, "neighbour_list": nbr, "neighbours_per_particle": per_particle,
-            "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "total": arrays + nbr + ppe}
+            "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "solver_workspace": solver,
+            "total": arrays + nbr + ppe + solver}
 
 
 def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
@@ -169,10 +177,11 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append("  none (only config.resolved.yaml, final_state.npz and summary.json are written)")
     lines.append("")
     mem = memory_estimate(sim)
-    lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
+    lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB, plus about {RUNTIME_BASELINE_MIB} MiB for Python and numba: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
                  f"neighbour list {mem['neighbour_list'] / MIB:.2f} MiB ({mem['neighbours_per_particle']} candidates "
                  f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
-                 f"(nnz about {mem['ppe_nnz']})")
+                 f"(nnz about {mem['ppe_nnz']}), solver {mem['solver_workspace'] / MIB:.2f} MiB "
+                 f"({res.stages['solver'].name}: vectors and preconditioner)")
     return "\n".join(lines)
 
 
@@ -278,6 +287,9 @@ def summary_table(summary: Mapping[str, Any]) -> str:
                  f"first step {_s(summary['first_step_s'])} s (numba compile or cache load)")
     lines.append(f"  speed         {_s(summary.get('steps_per_s'), '.4g')} steps/s, "
                  f"{_s(summary.get('particle_steps_per_s'), '.4g')} particle-steps/s (after the first step)")
+    if summary.get("peak_memory_mib") is not None:
+        lines.append(f"  memory        peak {summary['peak_memory_mib']:.0f} MiB resident (the process, Python and "
+                     "numba included; `mpsframe check` estimates it before a run)")
     loop = summary.get("loop_wall_s") or 0.0
     phases = dict(summary.get("phase_time_s") or {})
     if phases:

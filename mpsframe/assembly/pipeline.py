@@ -235,6 +235,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         # rows for fluid particles only: no stage reads a wall particle's neighbours
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
         two = r_near < 0.9 * r_max  # in 3D the Laplacian's radius holds 3x the pairs
+        sim.nbrs = sim.near = None  # the last step's lists go before the new ones are built (peak memory)
         start, index, near_start, near_index = build_neighbour_rows_two_radii(
             st["x"], r_max + skin, r_near + skin if two else 0.0, st["type"] == 0)
         sim.nbrs = NeighbourList(start, index, r_max + skin)
@@ -291,6 +292,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     system = {}
 
     def ppe_matrix(dt):
+        for stale in ("A", "b", "rows"):  # the last step's system goes before the new one is built (peak memory)
+            system.pop(stale, None)
         row_of = system.get("row_of")
         if row_of is None or row_of.shape[0] != st.n:
             row_of = system["row_of"] = np.empty(st.n, dtype=np.int64)

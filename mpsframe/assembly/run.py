@@ -351,6 +351,18 @@ def machine_info() -> dict[str, Any]:
             "python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__}
 
 
+def peak_memory_mib() -> float | None:
+    """The largest resident set this process has had (MiB): particles, lists, the PPE
+    and its solver, plus Python, numba and the imported libraries; None where the
+    platform does not say."""
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0  # bytes there, KiB on Linux
+
+
 def failure_message(sim: Simulation, exc: StepFailure) -> str:
     """'the run stopped at step 1234 (t = 2.466 s) in phase 'solver' (stage 'cg'): ...'"""
     stage = sim.res.stages.get(exc.phase)
@@ -390,7 +402,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
                "t_to": sim.t if sim else None, "steps": steps - clock.steps_before, "wall_time_s": wall,
                "steps_per_s": rate, "status": status,
                "dt_min_s": sim.dt_min if sim and sim.dt_max > 0 else None,
-               "dt_max_s": sim.dt_max if sim and sim.dt_max > 0 else None}
+               "dt_max_s": sim.dt_max if sim and sim.dt_max > 0 else None,
+               "peak_memory_mib": peak_memory_mib()}
     if clock.changes:
         segment["changes"] = list(clock.changes)
     earlier = list(earlier_segments(clock.previous)) if clock.previous else []
@@ -421,6 +434,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "dt_s": _dt_range(earlier + [segment]),
         "particle_steps_per_s": n * rate if rate is not None else None,
         "phase_time_s": phase,
+        # the largest of the segments': each is its own process
+        "peak_memory_mib": _largest(sg.get("peak_memory_mib") for sg in earlier + [segment]),
         "output_prepare_s": outputs.prepare_s if outputs else 0.0,
         "solver": sim.solver_stats.as_dict() if sim else {},
         "sinks": outputs.stats() if outputs else {},
@@ -428,6 +443,11 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "machine": machine_info(),
         "segments": earlier + [segment],
     }
+
+
+def _largest(values) -> float | None:
+    known = [v for v in values if v is not None]
+    return max(known) if known else None
 
 
 def _dt_range(segments: list[dict[str, Any]]) -> dict[str, float | None]:

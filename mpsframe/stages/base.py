@@ -70,6 +70,12 @@ class Stage:
     def build(self, ctx: BuildContext) -> Any:
         raise NotImplementedError
 
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        """Solvers only: bytes one solve allocates besides the matrix, for ``rows`` unknowns
+        and ``nnz`` non-zeros (vectors, preconditioner); ``mpsframe check`` adds it to its
+        memory estimate.  0 unless a stage says otherwise."""
+        return 0
+
     def scene_problem(self, config) -> str | None:
         """Why this stage cannot serve the validated scene ``config`` (None: it can)."""
         return None
@@ -77,6 +83,14 @@ class Stage:
     def fields_read(self) -> tuple[str, ...]:
         """Fields read by this configured instance (may depend on its params)."""
         return self.reads
+
+
+VECTOR_ENTRY_BYTES = 8  # float64
+
+
+def vector_bytes(count: int, rows: int) -> int:
+    """Bytes of ``count`` float64 vectors of ``rows`` entries (a solver's work vectors)."""
+    return count * rows * VECTOR_ENTRY_BYTES
 
 
 class SolveResult(NamedTuple):

@@ -10,6 +10,9 @@ import pytest
 from mpsframe.assembly.inspect import memory_estimate
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
+from mpsframe.stages.base import vector_bytes
+from mpsframe.stages.solver.cell_multigrid import build_hierarchy
+from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
@@ -32,3 +35,44 @@ def test_estimate_bounds_what_one_step_allocates(config, overrides):
     # an upper bound too: every fluid particle counted as an unknown with a full
     # neighbourhood; surface particles (P = 0) and thin layers have fewer
     assert 1.0 <= mem["ppe_nnz"] / nnz < 2.5, (mem["ppe_nnz"], nnz)
+
+
+def _ppe_system(sim):
+    """The PPE matrix and the particles of its rows that the step just solved."""
+    solve = next(p for p in sim.phases if p.name == "ppe_solve")
+    system = next(c.cell_contents for c in solve.run.__closure__
+                  if isinstance(c.cell_contents, dict) and "A" in c.cell_contents)
+    return system["A"], system["rows"]
+
+
+@pytest.mark.parametrize("config, overrides", [
+    ("bend90.yaml", ["numerics.l0=0.1"]),
+    ("cadam2d.yaml", ["numerics.l0=0.05"]),
+])
+def test_multigrid_workspace_estimate_bounds_the_hierarchy_it_builds(config, overrides):
+    sim = build_simulation(resolve_file(CONFIGS / config, overrides))
+    assert sim.res.stages["solver"].name == "pbicgstab_multigrid"
+    sim.step(sim.choose_dt())
+    A, rows = _ppe_system(sim)
+    params = sim.res.stages["solver"].params
+    h = build_hierarchy(A.indptr, A.indices, A.data, sim.state["x"][rows], params.cell * sim.ctx.l0, params.max_coarse)
+    assert h.row_off.shape[0] >= 4  # at least two coarse levels: the estimate's level sizes are exercised
+    built = sum(a.nbytes for a in h) + 3 * 8 * int(h.row_off[-1])  # + the V-cycle's three work vectors
+    actual = built + vector_bytes(BICGSTAB_VECTORS, A.shape[0])
+    estimate = memory_estimate(sim)["solver_workspace"]
+    # an upper bound (every fluid particle an unknown, full-lattice aggregates and stencils),
+    # measured 1.09-1.27 of the hierarchy alone; not a loose one
+    assert 1.0 <= estimate / actual < 1.5, (estimate, actual)
+
+
+def test_gmres_workspace_grows_with_its_restart_and_enters_the_total():
+    def estimate(restart):
+        sim = build_simulation(resolve_file(CONFIGS / "bend90.yaml", [
+            "numerics.l0=0.1", f"numerics.stages.solver={{type: gmres, restart: {restart}}}"]))
+        return memory_estimate(sim), int((sim.state["type"] == 0).sum())
+
+    (small, fluid), (large, _) = estimate(10), estimate(100)
+    assert large["ppe_nnz"] == small["ppe_nnz"]
+    more = large["solver_workspace"] - small["solver_workspace"]
+    assert more >= 90 * 8 * fluid  # the Krylov basis: 90 more float64 vectors, one entry per fluid row
+    assert large["total"] - small["total"] == more

@@ -74,6 +74,7 @@ def test_a_resumed_run_ends_where_the_uninterrupted_run_ends(collapse, tmp_path)
     assert segments[0]["t_to"] == pytest.approx(segments[1]["t_from"])
     assert second["solver"]["solves"] == whole["solver"]["solves"]
     assert second["loop_wall_s"] > first["loop_wall_s"]  # summed over segments, as the phase times
+    assert second["peak_memory_mib"] == max(s["peak_memory_mib"] for s in segments)  # each its own process
     assert json.loads((tmp_path / "split" / rundir.SUMMARY_FILE).read_text())["status"] == "completed"
 
 

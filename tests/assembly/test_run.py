@@ -20,7 +20,7 @@ from mpsframe.sinks.registry import SINKS
 
 SUMMARY_KEYS = {
     "status", "message", "end_time", "t_reached", "steps", "wall_time_s", "startup_s", "first_step_s",
-    "compile_time_s", "particles", "particle_steps_per_s", "phase_time_s", "solver", "sinks", "stages", "machine",
+    "compile_time_s", "particles", "particle_steps_per_s", "phase_time_s", "peak_memory_mib", "solver", "sinks", "stages", "machine",
 }
 NPZ_KEYS = {"t", "step", "x", "v", "p", "type", "surface"}
 RECORDED: dict[str, list] = {}
@@ -98,6 +98,8 @@ def test_tiny_run_writes_every_file(tmp_path, mps):
     assert js["t_reached"] == pytest.approx(0.01)
     assert set(js["particles"]) == {"fluid", "wall", "dummy"} and js["particles"]["fluid"] == 100
     assert "ppe_solve" in js["phase_time_s"] and all(v >= 0 for v in js["phase_time_s"].values())
+    # MiB of this process (numpy and numba alone take tens), not KiB or bytes misread
+    assert 20.0 < js["peak_memory_mib"] < 24 * 1024
     assert js["stages"] == {k: s.name for k, s in res.stages.items()}
     assert js["sinks"]["gauges_csv"]["written"] == 4 and js["sinks"]["snapshots_npz"]["written"] == 4
     assert js["sinks"]["gauges_csv"]["outputs"] == [str(out / "gauges.csv")]

@@ -27,3 +27,10 @@ def test_the_step_range_is_shown_when_recorded():
     assert "dt " not in summary_table(summary)  # a summary written before the range was recorded
     summary["dt_s"] = {"min": 0.00125, "max": 0.002}
     assert "steps         10, t = 1 s of end_time 1 s; dt 0.00125 to 0.002 s" in summary_table(summary)
+
+
+def test_the_peak_memory_is_shown_when_recorded():
+    summary = _summary(150)
+    assert "memory " not in summary_table(summary)  # a summary written before it was recorded
+    summary["peak_memory_mib"] = 612.4
+    assert "  memory        peak 612 MiB resident" in summary_table(summary)

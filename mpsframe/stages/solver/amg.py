@@ -10,9 +10,12 @@ import numpy as np
 import pyamg
 from pydantic import Field
 
-from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams
+from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams, vector_bytes
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.scipy_krylov import relative_residual
+
+
+AMG_HIERARCHY_FRACTION = 0.6  # bytes of the pyamg hierarchy per byte of the fine matrix (an upper estimate)
 
 
 class AMGParams(StageParams):
@@ -27,6 +30,11 @@ class AMG(Stage):
     name = "amg"
     Params = AMGParams
     requires_symmetric = True
+
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        # pyamg's coarse matrices with their P and R: 0.38-0.59 of the PPE matrix's bytes
+        # on tank2d and bend90 at l0 = 0.08 m (operator complexity 1.04-1.08); CG's vectors
+        return int(AMG_HIERARCHY_FRACTION * nnz * (8 + 4)) + vector_bytes(8, rows)  # float64 + int32 per entry
 
     def build(self, ctx: BuildContext):
         p = self.params

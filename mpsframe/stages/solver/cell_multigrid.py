@@ -187,6 +187,26 @@ def build_hierarchy(indptr, indices, data, pos, cell_m: float, max_coarse: int) 
     )
 
 
+def hierarchy_bytes_estimate(dim: int, rows: int, cell_l0: float, re_l0: float, max_coarse: int) -> int:
+    """Bytes of :func:`build_hierarchy`'s levels and of the V-cycle's three work vectors
+    for ``rows`` unknowns on a full lattice of spacing l0 (an estimate for ``mpsframe
+    check``): the first level holds cell_l0**dim unknowns per aggregate, each further level
+    2**dim; an aggregate of edge H couples with 2 max(1, round(re / H)) + 1 aggregates per
+    axis (re the Laplacian's radius)."""
+    index_bytes = value_bytes = 8  # int64 / float64 entries of the flat arrays
+    total, n, edge, per_aggregate = 0, rows, cell_l0, cell_l0 ** dim
+    sizes = [rows]
+    while n > max_coarse:
+        m = max(1, int(n / per_aggregate))
+        reach = 2 * max(1, round(re_l0 / edge)) + 1
+        total += n * (value_bytes + 2 * index_bytes) + (m + 1) * index_bytes  # inv_diag, agg, members; mstart
+        total += (m + 1) * index_bytes + m * reach ** dim * (index_bytes + value_bytes)  # the coarse level's CSR
+        sizes.append(m)
+        n, edge, per_aggregate = m, 2.0 * edge, 2 ** dim
+    total += n * n * value_bytes  # the dense inverse of the coarsest level
+    return total + 3 * sum(sizes) * value_bytes
+
+
 # Each V-cycle operation is a serial loop over a range of rows.  A level of at least
 # PARALLEL_ROWS rows runs it in chunks on every core; a smaller one runs it on the
 # calling thread, where a parallel loop's start would cost more than the work (Case A

@@ -14,11 +14,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mpsframe.stages.base import BuildContext, Stage
+from mpsframe.stages.base import BuildContext, Stage, vector_bytes
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.cell_multigrid import v_cycle_of
 from mpsframe.stages.solver.numba_kernels import (NumbaKrylovParams, dot, krylov_solve_function, matvec, matvec_dot,
                                                   matvec_dots)
+
+
+# float64 vectors of one solve: x, r, r_shadow, p, v, phat, s, shat, t, D^-1 (and the
+# diagonal), and b - A x of the judged result
+BICGSTAB_VECTORS = 12
 
 
 @njit(cache=True, parallel=True)
@@ -142,6 +147,9 @@ class NumbaBiCGSTAB(Stage):
     kind = "solver"
     name = "pbicgstab"
     Params = NumbaKrylovParams
+
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        return vector_bytes(BICGSTAB_VECTORS, rows)
 
     def build(self, ctx: BuildContext):
         return krylov_solve_function(pbicgstab_jacobi, self.params)

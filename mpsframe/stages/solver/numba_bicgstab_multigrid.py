@@ -16,10 +16,10 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from mpsframe.stages.base import BuildContext, SolveResult, Stage
+from mpsframe.stages.base import BuildContext, SolveResult, Stage, vector_bytes
 from mpsframe.stages.registry import register
-from mpsframe.stages.solver.cell_multigrid import build_hierarchy
-from mpsframe.stages.solver.numba_bicgstab import right_preconditioned_bicgstab
+from mpsframe.stages.solver.cell_multigrid import build_hierarchy, hierarchy_bytes_estimate
+from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS, right_preconditioned_bicgstab
 from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, judged_result
 
 
@@ -45,6 +45,11 @@ class NumbaBiCGSTABMultigrid(Stage):
     name = "pbicgstab_multigrid"
     Params = MultigridParams
     uses_positions = True
+
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        p = self.params
+        return (vector_bytes(BICGSTAB_VECTORS, rows)
+                + hierarchy_bytes_estimate(ctx.dim, rows, p.cell, ctx.re_lap / ctx.l0, p.max_coarse))
 
     def build(self, ctx: BuildContext):
         p = self.params

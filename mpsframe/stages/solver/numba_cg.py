@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mpsframe.stages.base import BuildContext, Stage
+from mpsframe.stages.base import BuildContext, Stage, vector_bytes
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, krylov_solve_function, dot, matvec, matvec_dot
 
@@ -84,6 +84,9 @@ class NumbaPCG(Stage):
     name = "pcg"
     Params = NumbaKrylovParams
     requires_symmetric = True
+
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        return vector_bytes(8, rows)  # x, r, z, p, q, the diagonal and its inverse, b - A x
 
     def build(self, ctx: BuildContext):
         return krylov_solve_function(pcg_jacobi, self.params)

@@ -17,7 +17,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from pydantic import Field
 
-from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams
+from mpsframe.stages.base import BuildContext, SolveResult, Stage, StageParams, vector_bytes
 from mpsframe.stages.registry import register
 
 
@@ -62,6 +62,9 @@ class ConjugateGradient(Stage):
     Params = KrylovParams
     requires_symmetric = True
 
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        return vector_bytes(8, rows)  # scipy's x, r, p, q, z, D^-1, b - A x (and x0's copy)
+
     def build(self, ctx: BuildContext):
         return lambda A, b, x0: _krylov_solve(spla.cg, self.params, A, b, x0)
 
@@ -72,6 +75,9 @@ class BiCGSTAB(Stage):
     name = "bicgstab"
     Params = KrylovParams
 
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        return vector_bytes(12, rows)  # scipy's nine iteration vectors, D^-1, x0's copy, b - A x
+
     def build(self, ctx: BuildContext):
         return lambda A, b, x0: _krylov_solve(spla.bicgstab, self.params, A, b, x0)
 
@@ -81,6 +87,12 @@ class GMRES(Stage):
     kind = "solver"
     name = "gmres"
     Params = GMRESParams
+
+    def workspace_bytes(self, ctx: BuildContext, rows: int, nnz: int) -> int:
+        restart = min(self.params.restart, self.params.maxiter)
+        # the Krylov basis of restart + 1 vectors dominates: at 400k unknowns and the default
+        # restart of 100 it is 0.3 GiB; plus the Hessenberg matrix and a few vectors
+        return vector_bytes(restart + 6, rows) + 8 * (restart + 1) * (restart + 2)
 
     def build(self, ctx: BuildContext):
         p = self.params
