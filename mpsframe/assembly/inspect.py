@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import inspect as _inspect
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, Mapping
@@ -78,6 +79,29 @@ def memory_estimate(sim) -> dict[str, float]:
     return {"particle_arrays": arrays, "neighbour_list": nbr, "neighbours_per_particle": per_particle,
             "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "solver_workspace": solver,
             "total": arrays + nbr + ppe + solver}
+
+
+def memory_for_this_run_mib() -> float | None:
+    """What this process may grow to without swapping (MiB): what it holds now plus the
+    system's MemAvailable (Linux /proc); None where unknown."""
+    try:
+        with open("/proc/meminfo") as fh:
+            available_kib = next(int(line.split()[1]) for line in fh if line.startswith("MemAvailable:"))
+        with open("/proc/self/statm") as fh:
+            resident_pages = int(fh.read().split()[1])
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
+    return available_kib / 1024.0 + resident_pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
+
+
+def memory_warning(sim, have_mib: float | None) -> str | None:
+    """A warning when ``mpsframe check``'s estimate for ``sim`` exceeds ``have_mib``."""
+    need = memory_estimate(sim)["total"] / MIB + RUNTIME_BASELINE_MIB
+    if have_mib is None or need <= have_mib:
+        return None
+    return (f"this run needs about {need:,.0f} MiB ('mpsframe check' estimates it, Python and numba included) and "
+            f"this machine has {have_mib:,.0f} MiB for it: it may be killed for lack of memory. A larger "
+            f"numerics.l0 needs less: the particles go as l0^-{sim.ctx.dim}.")
 
 
 def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
@@ -182,6 +206,9 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
                  f"(nnz about {mem['ppe_nnz']}), solver {mem['solver_workspace'] / MIB:.2f} MiB "
                  f"({res.stages['solver'].name}: vectors and preconditioner)")
+    warning = memory_warning(sim, memory_for_this_run_mib())
+    if warning:
+        lines.append(f"warning    {warning}")
     return "\n".join(lines)
 
 

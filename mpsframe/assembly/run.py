@@ -19,6 +19,7 @@ import os
 import platform
 import signal
 import sys
+import textwrap
 import threading
 import time
 from collections import deque
@@ -31,6 +32,7 @@ from typing import Any, Callable
 import numpy as np
 
 from mpsframe.assembly import rundir
+from mpsframe.assembly.inspect import memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.assembly.resume import ResumePoint, restore
@@ -554,6 +556,9 @@ def run_simulation(
     try:
         if sim is None:
             sim = build_simulation(res)
+        warning = memory_warning(sim, memory_for_this_run_mib())  # before the step allocates its lists and PPE
+        if warning:
+            print(textwrap.fill("mpsframe: note: " + warning, width=100, break_long_words=False), file=stream, flush=True)
         outputs = Outputs(sim, res)
         counts = sim.particles.counts()
         outputs.open(RunInfo(

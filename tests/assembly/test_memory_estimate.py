@@ -76,3 +76,15 @@ def test_gmres_workspace_grows_with_its_restart_and_enters_the_total():
     more = large["solver_workspace"] - small["solver_workspace"]
     assert more >= 90 * 8 * fluid  # the Krylov basis: 90 more float64 vectors, one entry per fluid row
     assert large["total"] - small["total"] == more
+
+
+def test_check_warns_when_the_estimate_exceeds_the_memory_this_machine_has(monkeypatch):
+    from mpsframe.assembly import inspect as views
+
+    res = resolve_file(CONFIGS / "collapse2d.yaml", [])
+    sim = build_simulation(res)
+    need = memory_estimate(sim)["total"] / views.MIB + views.RUNTIME_BASELINE_MIB
+    monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: 0.5 * need)
+    assert "\nwarning    this run needs about" in views.check_report(res, sim)
+    monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: 2.0 * need)
+    assert "warning" not in views.check_report(res, sim)

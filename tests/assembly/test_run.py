@@ -205,3 +205,27 @@ def test_run_info_handed_to_sinks(tmp_path, mps):
     t, h = info.gauge_references["g4"]
     assert len(t) == len(h) > 10
     assert info.end_time == pytest.approx(0.01) and info.config["scene"]["name"] == "tiny"
+
+
+@pytest.mark.parametrize("have_mib, warned", [(50.0, True), (1.0e7, False)])
+def test_a_run_that_may_not_fit_in_memory_says_so_before_its_first_step(tmp_path, mps, monkeypatch, have_mib, warned):
+    import io
+
+    from mpsframe.assembly import run as run_module
+
+    monkeypatch.setattr(run_module, "memory_for_this_run_mib", lambda: have_mib)
+    stream = io.StringIO()
+    _, _, summary = _run(tmp_path, mps, stream=stream)
+    assert summary["status"] == "completed"  # a warning, not a refusal
+    text = " ".join(stream.getvalue().split())
+    assert ("this machine has 50 MiB for it: it may be killed for lack of memory" in text) is warned, text
+
+
+def test_the_memory_this_machine_has_for_a_run_is_read():
+    from mpsframe.assembly.inspect import memory_for_this_run_mib
+
+    have = memory_for_this_run_mib()
+    if not Path("/proc/meminfo").exists():
+        assert have is None
+    else:  # at least what this process holds already, at most a large server's memory
+        assert 20.0 < have < 16 * 1024 * 1024
