@@ -51,7 +51,7 @@ def memory_estimate(sim) -> dict[str, float]:
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
     it is shorter; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
-    for the domain height H.  PPE matrix: fluid rows x (1 + lattice points within
+    for the domain height H, and dt cut by the Courant limit at that speed.  PPE matrix: fluid rows x (1 + lattice points within
     re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
     chosen solver stage says one solve of that size allocates (its vectors, a multigrid
     hierarchy; ``Stage.workspace_bytes``).
@@ -63,8 +63,11 @@ def memory_estimate(sim) -> dict[str, float]:
     arrays = sum(a.nbytes for a in sim.state.arrays.values())
     g = float(math.sqrt(sum(c * c for c in cfg.physics.gravity)))
     height = cfg.scene.domain.max[-1] - cfg.scene.domain.min[-1]
+    speed = math.sqrt(2.0 * g * height)  # the fastest flow the domain's height allows (m/s)
     dt = cfg.numerics.dt
-    skin = 2.0 * dt * (math.sqrt(2.0 * g * height) + g * dt)
+    if cfg.numerics.courant is not None:  # as choose_dt cuts it at that speed
+        dt = min(dt, cfg.numerics.courant * cfg.numerics.l0 / speed)
+    skin = 2.0 * dt * (speed + g * dt)
     r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
     per_particle = len(stencil_offsets(ctx.dim, ctx.l0, r_max + skin))
     counts = sim.particles.counts()

@@ -88,3 +88,15 @@ def test_check_warns_when_the_estimate_exceeds_the_memory_this_machine_has(monke
     assert "\nwarning    this run needs about" in views.check_report(res, sim)
     monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: 2.0 * need)
     assert "warning" not in views.check_report(res, sim)
+
+
+def test_the_skin_is_the_courant_limited_one_where_the_limit_binds():
+    def skin(dt):
+        sim = build_simulation(resolve_file(CONFIGS / "bend90.yaml", ["numerics.l0=0.1", f"numerics.dt={dt}"]))
+        return memory_estimate(sim)["skin_m"]
+
+    # bend90 (courant 0.3, 0.8 m high): at 4 m/s the limit cuts dt to 7.6 ms, and the
+    # step's skin 2 dt (u + g dt) is then 0.6 l0 (plus the gravity term), whatever dt was asked
+    assert skin(0.05) == pytest.approx(skin(0.5), rel=1e-12)
+    assert 0.6 * 0.1 < skin(0.05) < 0.62 * 0.1
+    assert skin(0.002) < skin(0.05)  # below the limit dt itself sets it
