@@ -169,6 +169,24 @@ def test_status_line_shows_the_recent_rate_of_a_run_that_slowed_down(monkeypatch
     assert "7.0 steps/s (1.0 in the last 60 s)" in last, last
 
 
+def test_status_line_gives_two_digits_of_a_rate_below_one_step_per_second(monkeypatch):
+    import mpsframe.assembly.run as run
+
+    clock = [0.0]
+    monkeypatch.setattr(run.time, "perf_counter", lambda: clock[0])
+    buf = io.StringIO()
+    progress = run.Progress(0.0, 100.0, False, buf)
+    progress.start(0.0, 0)
+    steps = 0
+    for second in range(1, 201):  # a step every 3 s, from 100 s on every 4 s: bend90's rates at the paper's l0
+        clock[0] = float(second)
+        steps += (second % 3 == 0) if second <= 100 else (second % 4 == 0)
+        progress.update(second / 1000.0, steps)
+    last = buf.getvalue().splitlines()[-1]
+    # 58 steps in 200 s, 15 in the last 60 s; one decimal would say 0.3 for both
+    assert "0.29 steps/s (0.25 in the last 60 s)" in last, last
+
+
 def test_progress_bar_on_a_stream():
     from mpsframe.assembly.run import Progress
 

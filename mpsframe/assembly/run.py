@@ -147,6 +147,12 @@ def process_age_s() -> float | None:
 
 
 # -- progress ----------------------------------------------------------------------------------
+def _rate(steps_per_s: float) -> str:
+    """One decimal from 1 step/s up, two significant digits below (a 3D run at the paper's
+    l0 makes 0.2-0.34 steps/s, which one decimal cannot tell apart)."""
+    return f"{steps_per_s:.1f}" if not steps_per_s < 1.0 else f"{steps_per_s:.2g}"
+
+
 def _hms(s: float) -> str:
     if not math.isfinite(s):
         return "?"
@@ -213,15 +219,15 @@ class Progress:
                 sps, eta = self.rates(t, steps)
                 recent, span = self.recent_rate(now, steps)
                 frac = (t - self.t0) / (self.t1 - self.t0)
-                now_part = f" ({recent:.1f} in the last {span:.0f} s)" if now - self.wall0 > 1.5 * span else ""
+                now_part = f" ({_rate(recent)} in the last {span:.0f} s)" if now - self.wall0 > 1.5 * span else ""
                 print(f"mpsframe: t = {t:.4f} of {self.t1:.4f} s ({100 * frac:.1f}%), step {steps}, "
-                      f"{sps:.1f} steps/s{now_part}, ETA {_hms(eta)}", file=self.stream, flush=True)
+                      f"{_rate(sps)} steps/s{now_part}, ETA {_hms(eta)}", file=self.stream, flush=True)
             return True
         return False
 
     def _postfix(self, t: float, steps: int) -> str:
         sps = self.rates(t, steps)[0] if steps > self._steps_rate else math.nan
-        return f"step {steps}, {sps:.1f} steps/s"
+        return f"step {steps}, {_rate(sps)} steps/s"
 
     def close(self) -> None:
         if self.bar is not None:
