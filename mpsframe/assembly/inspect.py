@@ -51,8 +51,9 @@ def memory_estimate(sim) -> dict[str, float]:
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
     it is shorter; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
-    for the domain height H, and dt cut by the Courant limit at that speed.  PPE matrix: fluid rows x (1 + lattice points within
-    re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
+    for the domain height H, and dt cut by the Courant limit at that speed.  PPE matrix:
+    fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles carry no
+    unknown).  Solver workspace: what the
     chosen solver stage says one solve of that size allocates (its vectors, a multigrid
     hierarchy; ``Stage.workspace_bytes``).
     """
@@ -204,7 +205,8 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append("  none (only config.resolved.yaml, final_state.npz and summary.json are written)")
     lines.append("")
     mem = memory_estimate(sim)
-    lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB, plus about {RUNTIME_BASELINE_MIB} MiB for Python and numba: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
+    lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB, plus about {RUNTIME_BASELINE_MIB} MiB for Python and "
+                 f"numba: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
                  f"neighbour list {mem['neighbour_list'] / MIB:.2f} MiB ({mem['neighbours_per_particle']} candidates "
                  f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
                  f"(nnz about {mem['ppe_nnz']}), solver {mem['solver_workspace'] / MIB:.2f} MiB "

@@ -564,7 +564,8 @@ def run_simulation(
             sim = build_simulation(res)
         warning = memory_warning(sim, memory_for_this_run_mib())  # before the step allocates its lists and PPE
         if warning:
-            print(textwrap.fill("mpsframe: note: " + warning, width=100, break_long_words=False), file=stream, flush=True)
+            print(textwrap.fill("mpsframe: note: " + warning, width=100, break_long_words=False), file=stream,
+                  flush=True)
         outputs = Outputs(sim, res)
         counts = sim.particles.counts()
         outputs.open(RunInfo(
