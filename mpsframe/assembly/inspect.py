@@ -50,7 +50,7 @@ def memory_estimate(sim) -> dict[str, float]:
 
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
-    it is shorter; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
+    it is shorter, and both again without the skin; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
     for the domain height H, and dt cut by the Courant limit at that speed.  PPE matrix:
     fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles carry no
     unknown).  Solver workspace: what the
@@ -77,6 +77,12 @@ def memory_estimate(sim) -> dict[str, float]:
     r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)  # as the pipeline's restricted list
     if r_near < 0.9 * r_max:
         nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    # the same lists without the skin, from the collision to the correction (pipeline.pairs_at_r_star),
+    # and the byte per pair of the skin list that picks them
+    nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_max)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    if r_near < 0.9 * r_max:
+        nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    nbr += rows * per_particle
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
     solver = int(sim.res.stages["solver"].workspace_bytes(ctx, rows, nnz))

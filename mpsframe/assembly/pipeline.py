@@ -22,12 +22,20 @@ from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.kernels import kernel_id_of
-from mpsframe.core.neighbours import build_neighbour_rows_two_radii
+from mpsframe.core.neighbours import build_neighbour_rows_two_radii, pairs_within
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
 from mpsframe.geometry.lattice import ParticleSet, build_particles
 from mpsframe.stages.base import BuildContext
+
+
+# pairs_at_r_star: the skin is dropped where the list holds about this many times the pairs
+# of its radius, ((r + skin) / r)^D; dropping costs 1.3 passes over the list and the phases
+# after it make about 9 (bend90 at l0 = 0.04 m).  PAIR_MARGIN keeps pairs that round-off puts
+# exactly at a radius (the stages test their own radii again).
+PAIR_RATIO_WORTH_DROPPING = 1.2
+PAIR_MARGIN = 1.0 + 1e-9
 
 
 class StepFailure(RuntimeError):
@@ -126,6 +134,9 @@ class Simulation:
     solver_stats: SolverStats = field(default_factory=SolverStats)
     nbrs: NeighbourList | None = None
     near: NeighbourList | None = None  # the pairs within the stages' radii (see _assemble_phases)
+    # the same two lists without their skin, at the predicted positions r* (collision to correction)
+    nbrs_at_r_star: NeighbourList | None = None
+    near_at_r_star: NeighbourList | None = None
     compile_time_s: float = 0.0
     removed: int = 0  # fluid particles removed through an open domain boundary
     dt_min: float = math.inf  # s, the shortest and longest steps taken (summary.json)
@@ -207,6 +218,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     # the stages' list: number density, free surface, source, gradient, collision,
     # shifting, friction and wall clearance reach no farther than this (m)
     r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)
+    two = r_near < 0.9 * r_max  # two lists: in 3D the Laplacian's radius holds 3x the pairs
     lo = np.asarray(cfg.scene.domain.min, float)
     hi = np.asarray(cfg.scene.domain.max, float)
     gravity = ctx.gravity
@@ -234,8 +246,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         skin = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0
         # rows for fluid particles only: no stage reads a wall particle's neighbours
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
-        two = r_near < 0.9 * r_max  # in 3D the Laplacian's radius holds 3x the pairs
-        sim.nbrs = sim.near = None  # the last step's lists go before the new ones are built (peak memory)
+        # the last step's lists go before the new ones are built (peak memory)
+        sim.nbrs = sim.near = sim.nbrs_at_r_star = sim.near_at_r_star = None
         start, index, near_start, near_index = build_neighbour_rows_two_radii(
             st["x"], r_max + skin, r_near + skin if two else 0.0, st["type"] == 0)
         sim.nbrs = NeighbourList(start, index, r_max + skin)
@@ -281,13 +293,29 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
         # before their 1/r^2 terms reach the source and the gradient
         phases.append(Phase("collision", lambda dt: collide(st, sim.near, dt), stages["collision"].fields_read(), stages["collision"].writes))
+
+    def pairs_at_r_star(dt):
+        # from here to the correction the particles stand at r*: the phases in between
+        # need only the pairs within their radii, not the skin (up to half the list)
+        if (sim.nbrs.radius / r_max) ** dim < PAIR_RATIO_WORTH_DROPPING:
+            sim.nbrs_at_r_star, sim.near_at_r_star = sim.nbrs, sim.near
+            return
+        start, index, near_start, near_index = pairs_within(
+            st["x"], sim.nbrs.start, sim.nbrs.index, r_max * PAIR_MARGIN, r_near * PAIR_MARGIN if two else 0.0)
+        sim.nbrs_at_r_star = NeighbourList(start, index, r_max * PAIR_MARGIN)
+        sim.near_at_r_star = NeighbourList(near_start, near_index, r_near * PAIR_MARGIN) if two else sim.nbrs_at_r_star
+
+    phases.append(Phase("pairs_at_r_star", pairs_at_r_star, ("x",)))
     phases.append(Phase(
         "number_density",  # n* at r*, eq. (5)
-        lambda dt: compute_number_density(st["x"], sim.near.start, sim.near.index, ctx.kernel_id, weight, ctx.re_n, st["n"]),
+        lambda dt: compute_number_density(st["x"], sim.near_at_r_star.start, sim.near_at_r_star.index, ctx.kernel_id,
+                                          weight, ctx.re_n, st["n"]),
         ("x",), ("n",),
     ))
-    phases.append(Phase("free_surface", lambda dt: detect(st, sim.near), stages["free_surface"].fields_read(), stages["free_surface"].writes))
-    phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.near, dt), stages["ppe_source"].fields_read(), stages["ppe_source"].writes))
+    phases.append(Phase("free_surface", lambda dt: detect(st, sim.near_at_r_star), stages["free_surface"].fields_read(),
+                        stages["free_surface"].writes))
+    phases.append(Phase("ppe_source", lambda dt: fill_source(st, sim.near_at_r_star, dt), stages["ppe_source"].fields_read(),
+                        stages["ppe_source"].writes))
 
     system = {}
 
@@ -300,13 +328,15 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         rows, particle_of_row = number_unknowns(st["type"], st["surface"], row_of)
         if num.laplacian != "standard":
             indptr, indices, data, rhs = assemble_ppe_corrected(
-                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs_at_r_star.start,
+                sim.nbrs_at_r_star.index,
                 ctx.kernel_id, weight, ctx.re_lap, lap_coef, ctx.re_grad, dim / ctx.n0_grad, qc / (dt * dt), st["source"], ctx.rho,
                 gravity, dt, ctx.n0_lap, num.laplacian == "corrected_limited",
             )
         else:
             indptr, indices, data, rhs = assemble_ppe(
-                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs.start, sim.nbrs.index,
+                st["x"], st["v"], st["type"], st["normal"], row_of, particle_of_row, sim.nbrs_at_r_star.start,
+                sim.nbrs_at_r_star.index,
                 ctx.kernel_id, weight, ctx.re_lap, lap_coef, qc / (dt * dt), st["source"], ctx.rho, gravity, dt, ctx.n0_lap,
             )
         system["A"] = sp.csr_matrix((data, indices, indptr), shape=(rows, rows))
@@ -332,7 +362,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         scatter_pressure(result.x, system["row_of"], num.clamp_negative_pressure, st["p"])
 
     phases.append(Phase("ppe_solve", ppe_solve, (), ("p",)))
-    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.near, dt), stages["gradient"].fields_read(), stages["gradient"].writes))
+    phases.append(Phase("pressure_gradient", lambda dt: gradient(st, sim.near_at_r_star, dt), stages["gradient"].fields_read(),
+                        stages["gradient"].writes))
 
     def pressure_correct(dt):
         pressure_velocity_change(st["grad_p"], st["type"], ctx.rho, dt, st["dv"])  # eq. (11)

@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from mpsframe.core.operators import distance2
+
 CELLS_PER_RADIUS = 2
 
 
@@ -177,3 +179,54 @@ def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
             continue
         _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, index, counts[order[p]], index_near, counts_near[order[p]])
     return counts, index, counts_near, index_near
+
+
+@njit(cache=True, parallel=True)
+def pairs_within(x, start, index, radius, near_radius):
+    """The pairs of the CSR list ``(start, index)`` closer than ``radius`` (m) at the
+    positions ``x``, and those closer than ``near_radius`` (m, not larger; 0 for none),
+    each row in the list's order: ``(start, index, near_start, near_index)``.
+
+    A step's list is built with a skin that covers the step's motion, so it holds
+    every pair the stages might meet, up to twice the pairs of the radius in 3D once the
+    water runs at the Courant limit (a skin of 0.6 l0 on 2.1 l0).  From the collision to
+    the pressure correction the particles stand still at r*, and the stages in between
+    need only these pairs; kept in order, their sums are the same to the bit.
+    """
+    n = start.shape[0] - 1
+    radius2 = radius * radius
+    near2 = near_radius * near_radius
+    counts = np.zeros(n + 1, dtype=np.int64)
+    counts_near = np.zeros(n + 1, dtype=np.int64)
+    kept = np.empty(index.shape[0], dtype=np.uint8)  # 0 dropped, 1 within radius, 2 also within near_radius
+    for i in prange(n):
+        c = 0
+        c_near = 0
+        for k in range(start[i], start[i + 1]):
+            r2 = distance2(x, i, index[k])
+            code = 0
+            if r2 < radius2:
+                c += 1
+                code = 1
+                if r2 < near2:
+                    c_near += 1
+                    code = 2
+            kept[k] = code
+        counts[i + 1] = c
+        counts_near[i + 1] = c_near
+    for i in range(n):
+        counts[i + 1] += counts[i]
+        counts_near[i + 1] += counts_near[i]
+    out = np.empty(counts[n], dtype=np.int32)
+    out_near = np.empty(counts_near[n], dtype=np.int32)
+    for i in prange(n):
+        p = counts[i]
+        q = counts_near[i]
+        for k in range(start[i], start[i + 1]):
+            if kept[k] > 0:
+                out[p] = index[k]
+                p += 1
+                if kept[k] == 2:
+                    out_near[q] = index[k]
+                    q += 1
+    return counts, out, counts_near, out_near

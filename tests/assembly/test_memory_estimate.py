@@ -17,6 +17,11 @@ from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
+def _list_bytes(*lists):
+    distinct = {id(lst): lst for lst in lists if lst is not None}.values()
+    return sum(lst.index.nbytes + lst.start.nbytes for lst in distinct)
+
+
 @pytest.mark.parametrize("config, overrides", [
     ("collapse2d.yaml", []),
     ("bend90.yaml", ["numerics.l0=0.1"]),
@@ -25,16 +30,36 @@ def test_estimate_bounds_what_one_step_allocates(config, overrides):
     sim = build_simulation(resolve_file(CONFIGS / config, overrides))
     mem = memory_estimate(sim)
     sim.step(sim.choose_dt())
-    lists = sim.nbrs.index.nbytes + sim.nbrs.start.nbytes
-    if sim.near is not sim.nbrs:
-        lists += sim.near.index.nbytes + sim.near.start.nbytes
+    lists = _list_bytes(sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star)
     # an upper bound: the estimate takes the skin of the fastest flow the domain height
     # allows (sqrt(2 g H)), the step here starts at rest; not an absurd one
-    assert 1.0 <= mem["neighbour_list"] / lists < 3.0, (mem["neighbour_list"], lists)
+    assert 1.0 <= mem["neighbour_list"] / lists < 3.5, (mem["neighbour_list"], lists)
     nnz = sim.solver_stats.nonzeros_last
     # an upper bound too: every fluid particle counted as an unknown with a full
     # neighbourhood; surface particles (P = 0) and thin layers have fewer
     assert 1.0 <= mem["ppe_nnz"] / nnz < 2.5, (mem["ppe_nnz"], nnz)
+
+
+@pytest.mark.parametrize("config, overrides", [
+    ("collapse2d.yaml", []),
+    ("bend90.yaml", ["numerics.l0=0.1"]),
+])
+def test_neighbour_estimate_matches_a_step_at_the_fastest_speed_it_assumes(config, overrides):
+    """All the water moving at sqrt(2 g H), the speed the estimate assumes: the step's
+    skin is the estimate's, the lists are as long as it says, and the skin is dropped
+    at r* (a third list)."""
+    sim = build_simulation(resolve_file(CONFIGS / config, overrides))
+    mem = memory_estimate(sim)
+    fluid = sim.state["type"] == 0
+    speed = (2.0 * 9.81 * (sim.res.config.scene.domain.max[-1] - sim.res.config.scene.domain.min[-1])) ** 0.5
+    sim.state["v"][fluid, 0] = speed  # along x: the lattice moves as one, its pairs stay
+    sim.step(sim.choose_dt())
+    assert sim.nbrs.radius - max(sim.ctx.re_n, sim.ctx.re_grad, sim.ctx.re_lap) == pytest.approx(mem["skin_m"], rel=0.02)
+    assert sim.nbrs_at_r_star is not sim.nbrs
+    lists = _list_bytes(sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star) + sim.nbrs.index.shape[0]  # + the picks
+    # every fluid particle counted with a full lattice neighbourhood (the surface's are
+    # fewer): 1.03 and 1.06 of what the step built
+    assert 1.0 <= mem["neighbour_list"] / lists < 1.3, (mem["neighbour_list"], lists)
 
 
 def _ppe_system(sim):

@@ -43,3 +43,27 @@ def test_two_runs_of_a_3d_dam_break_end_bit_identical(tmp_path, mps):
     assert moved > 0.1  # the column is collapsing: the test compares a flow, not a lake at rest
     for key in ("x", "v", "p", "surface"):
         assert np.array_equal(a[key], b[key]), key
+
+
+def test_dropping_the_skin_at_r_star_changes_no_bit(tmp_path, mps, monkeypatch):
+    """The phases from the collision to the correction read the pairs within their radii
+    at r* instead of the step's list with its skin (pipeline.pairs_at_r_star); kept in
+    the list's order, every sum is the same, so the run is the one with the skin."""
+    from mpsframe.assembly import pipeline
+
+    dropped = []
+    pairs_within = pipeline.pairs_within
+
+    def counting(*args):
+        lists = pairs_within(*args)
+        dropped.append(args[2].shape[0] - lists[1].shape[0])  # pairs of the skin left out
+        return lists
+
+    monkeypatch.setattr(pipeline, "pairs_within", counting)
+    monkeypatch.setattr(pipeline, "PAIR_RATIO_WORTH_DROPPING", 0.0)  # every step drops its skin
+    without_skin = _final_state(tmp_path, mps, "without_skin")
+    assert len(dropped) >= 30 and max(dropped) > 0.2 * len(without_skin["x"])  # the skin held pairs
+    monkeypatch.setattr(pipeline, "PAIR_RATIO_WORTH_DROPPING", float("inf"))  # every step keeps its skin
+    with_skin = _final_state(tmp_path, mps, "with_skin")
+    for key in ("x", "v", "p"):
+        np.testing.assert_array_equal(without_skin[key], with_skin[key], err_msg=key)

@@ -1,0 +1,70 @@
+"""Skin benchmark: the phases from the collision to the pressure correction on the step's
+neighbour list (with its skin) against the pairs within their radii at r*.
+
+Every step's list is built with a skin of 2 dt (max|v| + g dt) that covers the step's
+motion; once the water runs near the Courant limit that is up to 0.6 l0 on 2.1 l0, and
+the list holds twice the pairs of its radius in 3D.  The pipeline drops the skin after
+the collision (``pipeline.pairs_at_r_star``) where the list holds at least
+``PAIR_RATIO_WORTH_DROPPING`` times the pairs of its radius.  This tool takes a stopped
+run's saved state, a flow with speed, and times ``--steps`` steps from it both ways,
+``--repeats`` times in turn in one process (the machine is noisy: compare the ratios).
+The results are the same to the bit either way (tests/assembly/test_reproducible.py).
+
+    python tools/bench_skin.py RUN_DIR --steps 20 --out bench_skin.json
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from mpsframe.assembly import pipeline
+from mpsframe.assembly.pipeline import build_simulation
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.assembly.resume import load_resume_point, restore
+from study_output import finish  # tools/study_output.py (tools run as scripts)
+
+WAYS = (("the step's list, with its skin", float("inf")), ("the pairs at r*", pipeline.PAIR_RATIO_WORTH_DROPPING))
+
+
+def measure(sim, point, threshold: float, steps: int) -> dict:
+    pipeline.PAIR_RATIO_WORTH_DROPPING = threshold
+    restore(sim, point)
+    sim.step(sim.choose_dt())  # numba's cache, and the lists of a moving flow
+    sim.timers.clear()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        sim.step(sim.choose_dt())
+    wall = time.perf_counter() - t0
+    return {"steps_per_s": steps / wall, "wall_s": wall, "radius_l0": sim.nbrs.radius / sim.ctx.l0,
+            "pairs_with_skin": int(sim.nbrs.index.shape[0]), "pairs_at_r_star": int(sim.nbrs_at_r_star.index.shape[0]),
+            "phase_ms_per_step": {k: 1e3 * v / steps for k, v in sim.timers.items()}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run_dir", type=Path, help="a stopped or completed run (its final_state.npz)")
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--out", default="bench_skin.json")
+    args = ap.parse_args(argv)
+    point = load_resume_point(args.run_dir)
+    sim = build_simulation(resolve_file(args.run_dir / "config.resolved.yaml", []))
+    results = []
+    for rep in range(args.repeats):
+        for label, threshold in WAYS:
+            results.append({"way": label, "repeat": rep, **measure(sim, point, threshold, args.steps)})
+    print(f"{args.run_dir}: {sim.state.n} particles at t = {point.t:.3f} s, {args.steps} steps each way")
+    print(f"{'way':<32}{'repeat':>7}{'steps/s':>9}{'radius/l0':>10}{'pairs':>11}{'at r*':>11}")
+    for r in results:
+        print(f"{r['way']:<32}{r['repeat']:>7}{r['steps_per_s']:9.3f}{r['radius_l0']:10.2f}"
+              f"{r['pairs_with_skin']:11d}{r['pairs_at_r_star']:11d}")
+    phases = list(dict.fromkeys(k for r in results for k in r["phase_ms_per_step"]))
+    print(f"{'phase (ms/step)':<20}" + "".join(f"{r['way'][:12]:>14}" for r in results))
+    for ph in phases:
+        print(f"{ph:<20}" + "".join(f"{r['phase_ms_per_step'].get(ph, 0.0):14.1f}" for r in results))
+    return finish([], args.out, {"run_dir": str(args.run_dir), "t_s": point.t, "results": results})
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
