@@ -299,7 +299,9 @@ def _where(spec: dict) -> str:
 # -- snapshots ---------------------------------------------------------------------------
 
 def _pick(rep: _Report, times: list[float] | None, what: str) -> list[tuple[str, SnapshotEntry]]:
-    """Nearest snapshot to each requested time (default: 4 spread over the record), labelled."""
+    """Nearest snapshot to each requested time (default: 4 spread over the record), labelled.
+    Of the times beyond the end of a partial record only the first is drawn (with the last
+    snapshot): the others would draw the same state again under another time."""
     snaps = rep.run.snapshots
     if not times:
         idx = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
@@ -309,6 +311,10 @@ def _pick(rep: _Report, times: list[float] | None, what: str) -> list[tuple[str,
         e = rep.run.nearest_snapshot(t_req)
         t_end = rep.run.status.t_reached
         beyond = t_end is not None and t_req > t_end + 1e-9
+        if beyond and any(e.path == drawn.path for _, drawn in picked):
+            rep.log(f"{what}: requested t = {t_req:g} s is not drawn: the record ends at t = {t_end:.4g} s, and its "
+                    f"last snapshot (t = {e.t:.4f} s) is drawn already")
+            continue
         if abs(e.t - t_req) <= 1e-6 * max(1.0, abs(t_req)):
             label = f"t = {e.t:.2f} s"
         else:

@@ -78,6 +78,15 @@ def test_3d_killed_run_without_summary_is_partial(run3d_killed):
     _assert_pngs(run3d_killed / "report", ["gauges.png", "centreline_profile.png", "speed_map.png"])
 
 
+def test_times_beyond_a_partial_record_draw_its_last_state_once(run3d_killed):
+    logs = []
+    make_report(run3d_killed, log=logs.append, overrides=["report.profile_times=[0.0, 2.3, 2.8]"])
+    with open(run3d_killed / "report" / "centreline_profile.csv") as fh:
+        drawn = sorted({float(r["t_snapshot_s"]) for r in csv.DictReader(fh)})
+    assert drawn == [0.0, 1.0]  # 2.3 s draws the last snapshot; 2.8 s would draw it again
+    assert any("requested t = 2.8 s is not drawn: the record ends at t = 1.5 s" in m for m in logs), logs
+
+
 def test_defaults_without_report_section_or_snapshots(run3d):
     cfg = yaml.safe_load((run3d / "config.resolved.yaml").read_text())
     del cfg["report"], cfg["numerics"]
