@@ -124,6 +124,17 @@ def build_neighbour_rows(x, radius, wanted):
     return start, index
 
 
+@njit(cache=True)
+def _rows_from_counts(counts, counts_near):
+    """Turn the per-row counts of two lists (entry i + 1 for row i) into their row starts,
+    in place, and return the lists' empty index arrays."""
+    n = counts.shape[0] - 1
+    for i in range(n):
+        counts[i + 1] += counts[i]
+        counts_near[i + 1] += counts_near[i]
+    return np.empty(counts[n], dtype=np.int32), np.empty(counts_near[n], dtype=np.int32)
+
+
 @njit(cache=True, parallel=True)
 def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
     """The lists of :func:`build_neighbour_rows` at ``radius`` and at ``near_radius``
@@ -169,11 +180,7 @@ def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
         c, c_near = _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, no_out, -1, no_out, -1)
         counts[order[p] + 1] = c
         counts_near[order[p] + 1] = c_near
-    for i in range(n):
-        counts[i + 1] += counts[i]
-        counts_near[i + 1] += counts_near[i]
-    index = np.empty(counts[n], dtype=np.int32)
-    index_near = np.empty(counts_near[n], dtype=np.int32)
+    index, index_near = _rows_from_counts(counts, counts_near)
     for p in prange(n):
         if not wanted[order[p]]:
             continue
@@ -214,11 +221,7 @@ def pairs_within(x, start, index, radius, near_radius):
             kept[k] = code
         counts[i + 1] = c
         counts_near[i + 1] = c_near
-    for i in range(n):
-        counts[i + 1] += counts[i]
-        counts_near[i + 1] += counts_near[i]
-    out = np.empty(counts[n], dtype=np.int32)
-    out_near = np.empty(counts_near[n], dtype=np.int32)
+    out, out_near = _rows_from_counts(counts, counts_near)
     for i in prange(n):
         p = counts[i]
         q = counts_near[i]
