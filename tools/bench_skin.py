@@ -28,14 +28,17 @@ WAYS = (("the step's list, with its skin", float("inf")), ("the pairs at r*", pi
 
 
 def measure(sim, point, threshold: float, steps: int) -> dict:
-    pipeline.PAIR_RATIO_WORTH_DROPPING = threshold
-    restore(sim, point)
-    sim.step(sim.choose_dt())  # numba's cache, and the lists of a moving flow
-    sim.timers.clear()
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        sim.step(sim.choose_dt())
-    wall = time.perf_counter() - t0
+    shipped, pipeline.PAIR_RATIO_WORTH_DROPPING = pipeline.PAIR_RATIO_WORTH_DROPPING, threshold
+    try:
+        restore(sim, point)
+        sim.step(sim.choose_dt())  # numba's cache, and the lists of a moving flow
+        sim.timers.clear()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            sim.step(sim.choose_dt())
+        wall = time.perf_counter() - t0
+    finally:
+        pipeline.PAIR_RATIO_WORTH_DROPPING = shipped
     return {"steps_per_s": steps / wall, "wall_s": wall, "radius_l0": sim.nbrs.radius / sim.ctx.l0,
             "pairs_with_skin": int(sim.nbrs.index.shape[0]), "pairs_at_r_star": int(sim.nbrs_at_r_star.index.shape[0]),
             "phase_ms_per_step": {k: 1e3 * v / steps for k, v in sim.timers.items()}}

@@ -50,13 +50,12 @@ def memory_estimate(sim) -> dict[str, float]:
 
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
-    it is shorter, and both again without the skin; the skin taken as the pipeline's 2 dt (u + g dt) with u = sqrt(2 g H)
-    for the domain height H, and dt cut by the Courant limit at that speed.  PPE matrix:
-    fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles carry no
-    unknown).  Solver workspace: what the
+    it is shorter, and both again without the skin; the skin taken as the pipeline's
+    2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut by the
+    Courant limit at that speed.  PPE matrix: fluid rows x (1 + lattice points within
+    re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
     chosen solver stage says one solve of that size allocates (its vectors, a multigrid
-    hierarchy; ``Stage.workspace_bytes``).
-    """
+    hierarchy; ``Stage.workspace_bytes``)."""
     from mpsframe.core.lattice import stencil_offsets
 
     ctx, cfg = sim.ctx, sim.res.config
@@ -104,9 +103,10 @@ def memory_for_this_run_mib() -> float | None:
     return available_kib / 1024.0 + resident_pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
 
 
-def memory_warning(sim, have_mib: float | None) -> str | None:
-    """A warning when ``mpsframe check``'s estimate for ``sim`` exceeds ``have_mib``."""
-    need = memory_estimate(sim)["total"] / MIB + RUNTIME_BASELINE_MIB
+def memory_warning(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> str | None:
+    """A warning when ``mpsframe check``'s estimate for ``sim`` (``mem``, computed when not
+    given) exceeds ``have_mib``."""
+    need = (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB
     if have_mib is None or need <= have_mib:
         return None
     return (f"this run needs about {need:,.0f} MiB ('mpsframe check' estimates it, Python and numba included) and "
@@ -217,7 +217,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
                  f"(nnz about {mem['ppe_nnz']}), solver {mem['solver_workspace'] / MIB:.2f} MiB "
                  f"({res.stages['solver'].name}: vectors and preconditioner)")
-    warning = memory_warning(sim, memory_for_this_run_mib())
+    warning = memory_warning(sim, memory_for_this_run_mib(), mem)
     if warning:
         lines.append(f"warning    {warning}")
     return "\n".join(lines)
