@@ -1,14 +1,16 @@
-"""Skin benchmark: the phases from the collision to the pressure correction on the step's
-neighbour list (with its skin) against the pairs within their radii at r*.
+"""Skin benchmark: a step's neighbour list with one common skin, the same with the pairs
+within their radii picked at r*, and with a skin per particle.
 
-Every step's list is built with a skin of 2 dt (max|v| + g dt) that covers the step's
-motion; once the water runs near the Courant limit that is up to 0.6 l0 on 2.1 l0, and
-the list holds twice the pairs of its radius in 3D.  The pipeline drops the skin after
-the collision (``pipeline.pairs_at_r_star``) where the list holds at least
-``PAIR_RATIO_WORTH_DROPPING`` times the pairs of its radius.  This tool takes a stopped
-run's saved state, a flow with speed, and times ``--steps`` steps from it both ways,
-``--repeats`` times in turn in one process (the machine is noisy: compare the ratios).
-The results are the same to the bit either way (tests/assembly/test_reproducible.py).
+With one common skin of 2 dt (max|v| + g dt) for every pair, once the water runs near
+the Courant limit that is up to 0.6 l0 on 2.1 l0, and the list holds twice the pairs of
+its radius in 3D.  The pipeline can drop the skin after the collision
+(``pipeline.pairs_at_r_star``) where the list holds at least
+``PAIR_RATIO_WORTH_DROPPING`` times the pairs of its radius, and it gives each particle
+a skin sized by the fastest fluid within reach of it (``pipeline.LOCAL_SKIN_FACTOR``,
+core/skin.py).  This tool takes a stopped run's saved state, a flow with speed, and
+times ``--steps`` steps from it each way, ``--repeats`` times in turn in one process
+(the machine is noisy: compare the ratios).  The results are the same to the bit every
+way (tests/assembly/test_reproducible.py).
 
     python tools/bench_skin.py RUN_DIR --steps 20 --out bench_skin.json
 """
@@ -24,11 +26,16 @@ from mpsframe.assembly.resolve import resolve_file
 from mpsframe.assembly.resume import load_resume_point, restore
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
-WAYS = (("the step's list, with its skin", float("inf")), ("the pairs at r*", pipeline.PAIR_RATIO_WORTH_DROPPING))
+# (label, PAIR_RATIO_WORTH_DROPPING, LOCAL_SKIN_FACTOR)
+WAYS = (("one common skin", float("inf"), None),
+        ("common skin, pairs at r*", pipeline.PAIR_RATIO_WORTH_DROPPING, None),
+        ("a skin per particle", pipeline.PAIR_RATIO_WORTH_DROPPING, pipeline.LOCAL_SKIN_FACTOR))
 
 
-def measure(sim, point, threshold: float, steps: int) -> dict:
-    shipped, pipeline.PAIR_RATIO_WORTH_DROPPING = pipeline.PAIR_RATIO_WORTH_DROPPING, threshold
+def measure(sim, point, threshold: float, factor: float | None, steps: int) -> dict:
+    shipped = pipeline.PAIR_RATIO_WORTH_DROPPING, pipeline.LOCAL_SKIN_FACTOR
+    pipeline.PAIR_RATIO_WORTH_DROPPING, pipeline.LOCAL_SKIN_FACTOR = threshold, factor
+    rebuilds = sim.skin_rebuilds
     try:
         restore(sim, point)
         sim.step(sim.choose_dt())  # numba's cache, and the lists of a moving flow
@@ -38,8 +45,9 @@ def measure(sim, point, threshold: float, steps: int) -> dict:
             sim.step(sim.choose_dt())
         wall = time.perf_counter() - t0
     finally:
-        pipeline.PAIR_RATIO_WORTH_DROPPING = shipped
+        pipeline.PAIR_RATIO_WORTH_DROPPING, pipeline.LOCAL_SKIN_FACTOR = shipped
     return {"steps_per_s": steps / wall, "wall_s": wall, "radius_l0": sim.nbrs.radius / sim.ctx.l0,
+            "skin_rebuilds": sim.skin_rebuilds - rebuilds,
             "pairs_with_skin": int(sim.nbrs.index.shape[0]), "pairs_at_r_star": int(sim.nbrs_at_r_star.index.shape[0]),
             "phase_ms_per_step": {k: 1e3 * v / steps for k, v in sim.timers.items()}}
 
@@ -55,15 +63,15 @@ def main(argv=None) -> int:
     sim = build_simulation(resolve_file(args.run_dir / "config.resolved.yaml", []))
     results = []
     for rep in range(args.repeats):
-        for label, threshold in WAYS:
-            results.append({"way": label, "repeat": rep, **measure(sim, point, threshold, args.steps)})
+        for label, threshold, factor in WAYS:
+            results.append({"way": label, "repeat": rep, **measure(sim, point, threshold, factor, args.steps)})
     print(f"{args.run_dir}: {sim.state.n} particles at t = {point.t:.3f} s, {args.steps} steps each way")
-    print(f"{'way':<32}{'repeat':>7}{'steps/s':>9}{'radius/l0':>10}{'pairs':>11}{'at r*':>11}")
+    print(f"{'way':<28}{'repeat':>7}{'steps/s':>9}{'reach/l0':>9}{'pairs':>11}{'at r*':>11}{'rebuilds':>9}")
     for r in results:
-        print(f"{r['way']:<32}{r['repeat']:>7}{r['steps_per_s']:9.3f}{r['radius_l0']:10.2f}"
-              f"{r['pairs_with_skin']:11d}{r['pairs_at_r_star']:11d}")
+        print(f"{r['way']:<28}{r['repeat']:>7}{r['steps_per_s']:9.3f}{r['radius_l0']:9.2f}"
+              f"{r['pairs_with_skin']:11d}{r['pairs_at_r_star']:11d}{r['skin_rebuilds']:9d}")
     phases = list(dict.fromkeys(k for r in results for k in r["phase_ms_per_step"]))
-    print(f"{'phase (ms/step)':<20}" + "".join(f"{r['way'][:12]:>14}" for r in results))
+    print(f"{'phase (ms/step)':<20}" + "".join(f"{r['way'][:13]:>14}" for r in results))
     for ph in phases:
         print(f"{ph:<20}" + "".join(f"{r['phase_ms_per_step'].get(ph, 0.0):14.1f}" for r in results))
     return finish([], args.out, {"run_dir": str(args.run_dir), "t_s": point.t, "results": results})

@@ -51,8 +51,9 @@ def memory_estimate(sim) -> dict[str, float]:
     Neighbour lists (rows for fluid particles only): fluid x (lattice points within the
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
     it is shorter, and both again without the skin; the skin taken as the pipeline's
-    2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut by the
-    Courant limit at that speed.  PPE matrix: fluid rows x (1 + lattice points within
+    common one, 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut
+    by the Courant limit at that speed (a skin per particle gives shorter lists, down to
+    half in a developed 3D flow); the positions the list was built at and the skins.  PPE matrix: fluid rows x (1 + lattice points within
     re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
     chosen solver stage says one solve of that size allocates (its vectors, a multigrid
     hierarchy; ``Stage.workspace_bytes``)."""
@@ -82,6 +83,7 @@ def memory_estimate(sim) -> dict[str, float]:
     if r_near < 0.9 * r_max:
         nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     nbr += rows * per_particle
+    nbr += n * (ctx.dim + 1) * 8  # where the list was built and each particle's skin (pipeline.list_valid_here)
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
     solver = int(sim.res.stages["solver"].workspace_bytes(ctx, rows, nnz))

@@ -22,8 +22,9 @@ from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.kernels import kernel_id_of
-from mpsframe.core.neighbours import build_neighbour_rows_two_radii, pairs_within
+from mpsframe.core.neighbours import build_skinned_rows, pairs_within
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
+from mpsframe.core.skin import count_outrun, local_skins
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
 from mpsframe.geometry.lattice import ParticleSet, build_particles
@@ -36,6 +37,11 @@ from mpsframe.stages.base import BuildContext
 # exactly at a radius (the stages test their own radii again).
 PAIR_RATIO_WORTH_DROPPING = 1.2
 PAIR_MARGIN = 1.0 + 1e-9
+# neighbours: each particle's skin is this many times the step of the fastest fluid within
+# reach of it (core/skin.py); None gives every particle the common skin, half of
+# 2 dt (max|v| + g dt).  Twice left no particle outrunning its skin in bend90, building3d
+# and cadam2d states with the water at speed (docs/performance.md).
+LOCAL_SKIN_FACTOR: float | None = 2.0
 
 
 class StepFailure(RuntimeError):
@@ -139,6 +145,8 @@ class Simulation:
     near_at_r_star: NeighbourList | None = None
     compile_time_s: float = 0.0
     removed: int = 0  # fluid particles removed through an open domain boundary
+    # steps whose list was rebuilt with the common skin: a particle outran its own skin
+    skin_rebuilds: int = 0
     dt_min: float = math.inf  # s, the shortest and longest steps taken (summary.json)
     dt_max: float = 0.0
 
@@ -238,20 +246,50 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     if cfg.scene.gates:
         phases.append(Phase("gates", _gate_motion(sim), ("gate", "x_built"), ("x", "v")))
 
+    lists = {}  # where and with which skins the step's list was built (the checks below)
+
+    def build_lists(x, skin, reach):
+        start, index, near_start, near_index = build_skinned_rows(
+            x, r_max, r_near if two else 0.0, st["type"] == 0, skin, reach)
+        sim.nbrs = NeighbourList(start, index, reach)
+        sim.near = NeighbourList(near_start, near_index, r_near + reach - r_max) if two else sim.nbrs
+
     def neighbours(dt):
-        # the skin keeps the list valid for the predicted positions of this step
+        # the skins keep the list valid for the rest of this step's motion
         vmax = max_speed(st["v"], st["type"])
         if not math.isfinite(vmax):
             raise StepFailure("neighbours", "a fluid velocity is NaN or infinite")
-        skin = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0
+        common = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0  # of a pair
         # rows for fluid particles only: no stage reads a wall particle's neighbours
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
         # the last step's lists go before the new ones are built (peak memory)
         sim.nbrs = sim.near = sim.nbrs_at_r_star = sim.near_at_r_star = None
-        start, index, near_start, near_index = build_neighbour_rows_two_radii(
-            st["x"], r_max + skin, r_near + skin if two else 0.0, st["type"] == 0)
-        sim.nbrs = NeighbourList(start, index, r_max + skin)
-        sim.near = NeighbourList(near_start, near_index, r_near + skin) if two else sim.nbrs
+        x = st["x"]
+        if lists.get("n") != st.n:
+            lists.update(n=st.n, x_built=np.empty_like(x), skin=np.empty(st.n))
+        skin = lists["skin"]
+        if LOCAL_SKIN_FACTOR is None:
+            skin.fill(0.5 * common)
+            lists["mean_skin"] = 0.5 * common
+        else:
+            # at most the common skin of a pair: a particle moving faster than its gravity step
+            # allows (a corner of a collapsing column) stays covered against a still neighbour
+            lists["mean_skin"] = local_skins(x, st["v"], st["type"], r_max + common, dt, float(np.linalg.norm(gravity)),
+                                             LOCAL_SKIN_FACTOR, common, skin)
+        lists.update(local=LOCAL_SKIN_FACTOR is not None, common=common)
+        np.copyto(lists["x_built"], x)
+        build_lists(x, skin, r_max + common)
+
+    def list_valid_here():
+        """Rebuild the step's list with the common skin if a particle has outrun its own
+        since the list was built; the same list then as with LOCAL_SKIN_FACTOR = None."""
+        if not lists["local"] or count_outrun(st["x"], lists["x_built"], lists["skin"]) == 0:
+            return
+        lists["skin"].fill(0.5 * lists["common"])
+        lists.update(local=False, mean_skin=0.5 * lists["common"])
+        sim.nbrs = sim.near = None
+        build_lists(lists["x_built"], lists["skin"], r_max + lists["common"])
+        sim.skin_rebuilds += 1
 
     phases.append(Phase("neighbours", neighbours, ("x",)))
 
@@ -286,18 +324,21 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     def wall_clearance(dt):
         # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
+        list_valid_here()
         enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.near.start, sim.near.index,
                                clearance, 2.0 * num.l0, patch)
 
     if collide is not None:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
         # before their 1/r^2 terms reach the source and the gradient
-        phases.append(Phase("collision", lambda dt: collide(st, sim.near, dt), stages["collision"].fields_read(), stages["collision"].writes))
+        phases.append(Phase("collision", lambda dt: (list_valid_here(), collide(st, sim.near, dt)), stages["collision"].fields_read(), stages["collision"].writes))
 
     def pairs_at_r_star(dt):
         # from here to the correction the particles stand at r*: the phases in between
         # need only the pairs within their radii, not the skin (up to half the list)
-        if (sim.nbrs.radius / r_max) ** dim < PAIR_RATIO_WORTH_DROPPING:
+        list_valid_here()
+        widening = min(2.0 * lists["mean_skin"], lists["common"])  # of a typical pair, capped at the reach
+        if ((r_max + widening) / r_max) ** dim < PAIR_RATIO_WORTH_DROPPING:
             sim.nbrs_at_r_star, sim.near_at_r_star = sim.nbrs, sim.near
             return
         start, index, near_start, near_index = pairs_within(
@@ -372,7 +413,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
 
     if shift is not None:
-        phases.append(Phase("shifting", lambda dt: shift(st, sim.near, dt), stages["shifting"].fields_read(), stages["shifting"].writes))
+        phases.append(Phase("shifting", lambda dt: (list_valid_here(), shift(st, sim.near, dt)), stages["shifting"].fields_read(), stages["shifting"].writes))
 
     if has_walls:
         phases.append(Phase("wall_clearance", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))

@@ -438,6 +438,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "particles": {k: counts.get(k, 0) for k in ("fluid", "wall", "dummy")},
         "particles_total": n,
         "removed_particles": sim.removed if sim else 0,
+        # steps whose neighbour list fell back to the common skin (pipeline.list_valid_here)
+        "skin_rebuilds": sim.skin_rebuilds if sim else 0,
         "steps_per_s": rate,
         "dt_s": _dt_range(earlier + [segment]),
         "particle_steps_per_s": n * rate if rate is not None else None,

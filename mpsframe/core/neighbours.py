@@ -71,13 +71,16 @@ def _axis_gap(coord, k, origin_d, cell):
 
 
 @njit(cache=True)
-def _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, out, write_from, out_near, write_near):
+def _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, out, write_from, out_near,
+           write_near):
     """Count the neighbours of sorted particle p within the radius and within the near
-    radius (``write_from < 0``), or write them; returns (count, near count)."""
+    radius, each widened by the two particles' skins ``ss`` up to the reach (``write_from
+    < 0``), or write them; returns (count, near count)."""
     span = CELLS_PER_RADIUS
     px = xs[p, 0]
     py = xs[p, 1]
     pz = xs[p, 2]
+    sp = ss[p]
     cx = min(max(int((px - origin[0]) / cell), 0), ncell[0] - 1)
     cy = min(max(int((py - origin[1]) / cell), 0), ncell[1] - 1)
     cz = min(max(int((pz - origin[2]) / cell), 0), ncell[2] - 1)
@@ -89,7 +92,7 @@ def _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, out, w
         gz = _axis_gap(pz, kz, origin[2], cell) if ncell[2] > 1 else 0.0
         for ky in range(max(cy - span, 0), min(cy + span, ncell[1] - 1) + 1):
             gy = _axis_gap(py, ky, origin[1], cell) if ncell[1] > 1 else 0.0
-            if gy * gy + gz * gz >= radius2:
+            if gy * gy + gz * gz >= reach2:
                 continue
             row = (kz * ncell[1] + ky) * ncell[0]
             for q in range(cell_start[row + x_lo], cell_start[row + x_hi + 1]):
@@ -99,11 +102,15 @@ def _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, out, w
                 dy = xs[q, 1] - py
                 dz = xs[q, 2] - pz
                 r2 = dx * dx + dy * dy + dz * dz
-                if r2 < radius2:
+                if r2 >= reach2:  # most candidates: beyond every pair's reach
+                    continue
+                widened = min(radius + sp + ss[q], reach)
+                if r2 < widened * widened:
                     if write_from >= 0:
                         out[write_from + found] = order[q]
                     found += 1
-                    if r2 < near2:
+                    widened = min(near_radius + sp + ss[q], near_radius + reach - radius)
+                    if near_radius > 0.0 and r2 < widened * widened:
                         if write_from >= 0:
                             out_near[write_near + found_near] = order[q]
                         found_near += 1
@@ -135,20 +142,35 @@ def _rows_from_counts(counts, counts_near):
     return np.empty(counts[n], dtype=np.int32), np.empty(counts_near[n], dtype=np.int32)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
     """The lists of :func:`build_neighbour_rows` at ``radius`` and at ``near_radius``
     (m, not larger; 0 for none) from one search: ``(start, index, near_start,
     near_index)``, each row of the near list in the order of the full one.
 
     In 3D the list at 2.1 l0 holds a third of the pairs of the one at 3.1 l0 that the
-    Laplacian needs, and the stages that reach no farther read it instead.  The cell
-    grid spans the particles' bounding box, so every pair within the radius lies
-    within ``CELLS_PER_RADIUS`` cells of each other along each axis.
+    Laplacian needs, and the stages that reach no farther read it instead.
+    """
+    return build_skinned_rows(x, radius, near_radius, wanted, np.zeros(x.shape[0]), radius)
+
+
+@njit(cache=True, parallel=True)
+def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
+    """The two lists of :func:`build_neighbour_rows_two_radii` with every pair's radii
+    widened by the skins of its two particles, up to ``reach`` (m): j is in row i where
+    ``|x_j - x_i| < min(radius + skin_i + skin_j, reach)``, and in the near list where it
+    is closer than ``min(near_radius + skin_i + skin_j, near_radius + reach - radius)``.
+
+    A skin covers how far its particle may move before the list is used again, so the
+    list still holds every pair within the radii then; a pair whose widening reaches the
+    reach is listed as with one common skin of ``reach - radius``.  The reach sets the
+    cell grid, so two calls with the same reach and positions list their common pairs in
+    the same order.  The grid spans the particles' bounding box, so every pair within
+    the reach lies within ``CELLS_PER_RADIUS`` cells of each other along each axis.
     """
     n = x.shape[0]
     dim = x.shape[1]
-    cell = radius / CELLS_PER_RADIUS
+    cell = reach / CELLS_PER_RADIUS
     origin = np.zeros(3)
     ncell = np.ones(3, dtype=np.int64)
     for d in range(dim):
@@ -166,25 +188,28 @@ def build_neighbour_rows_two_radii(x, radius, near_radius, wanted):
         ncell[d] = max(1, int((hi - lo) / cell) + 1)
     cell_start, order = bin_particles(x, origin, cell, ncell)
     xs = np.zeros((n, 3))  # positions in cell order, padded to 3 axes
+    ss = np.empty(n)  # skins in cell order
     for p in prange(n):
         for d in range(dim):
             xs[p, d] = x[order[p], d]
-    radius2 = radius * radius
-    near2 = near_radius * near_radius
+        ss[p] = skin[order[p]]
+    reach2 = reach * reach
     counts = np.zeros(n + 1, dtype=np.int64)
     counts_near = np.zeros(n + 1, dtype=np.int64)
     no_out = np.empty(0, dtype=np.int32)
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        c, c_near = _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, no_out, -1, no_out, -1)
+        c, c_near = _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, no_out, -1,
+                           no_out, -1)
         counts[order[p] + 1] = c
         counts_near[order[p] + 1] = c_near
     index, index_near = _rows_from_counts(counts, counts_near)
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        _visit(xs, order, p, radius2, near2, origin, cell, ncell, cell_start, index, counts[order[p]], index_near, counts_near[order[p]])
+        _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, index, counts[order[p]],
+               index_near, counts_near[order[p]])
     return counts, index, counts_near, index_near
 
 

@@ -17,9 +17,12 @@ from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
-def _list_bytes(*lists):
+def _list_bytes(sim, *lists):
+    """The lists' bytes, and the positions and skins they were built with (one float64
+    per coordinate and one per particle, pipeline.list_valid_here)."""
     distinct = {id(lst): lst for lst in lists if lst is not None}.values()
-    return sum(lst.index.nbytes + lst.start.nbytes for lst in distinct)
+    built_at = sim.state.n * (sim.ctx.dim + 1) * 8
+    return sum(lst.index.nbytes + lst.start.nbytes for lst in distinct) + built_at
 
 
 @pytest.mark.parametrize("config, overrides", [
@@ -30,7 +33,7 @@ def test_estimate_bounds_what_one_step_allocates(config, overrides):
     sim = build_simulation(resolve_file(CONFIGS / config, overrides))
     mem = memory_estimate(sim)
     sim.step(sim.choose_dt())
-    lists = _list_bytes(sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star)
+    lists = _list_bytes(sim, sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star)
     # an upper bound: the estimate takes the skin of the fastest flow the domain height
     # allows (sqrt(2 g H)), the step here starts at rest; not an absurd one
     assert 1.0 <= mem["neighbour_list"] / lists < 3.5, (mem["neighbour_list"], lists)
@@ -56,7 +59,7 @@ def test_neighbour_estimate_matches_a_step_at_the_fastest_speed_it_assumes(confi
     sim.step(sim.choose_dt())
     assert sim.nbrs.radius - max(sim.ctx.re_n, sim.ctx.re_grad, sim.ctx.re_lap) == pytest.approx(mem["skin_m"], rel=0.02)
     assert sim.nbrs_at_r_star is not sim.nbrs
-    lists = _list_bytes(sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star) + sim.nbrs.index.shape[0]  # + the picks
+    lists = _list_bytes(sim, sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star) + sim.nbrs.index.shape[0]  # + the picks
     # every fluid particle counted with a full lattice neighbourhood (the surface's are
     # fewer): 1.03 and 1.06 of what the step built
     assert 1.0 <= mem["neighbour_list"] / lists < 1.3, (mem["neighbour_list"], lists)

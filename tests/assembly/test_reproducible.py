@@ -67,3 +67,52 @@ def test_dropping_the_skin_at_r_star_changes_no_bit(tmp_path, mps, monkeypatch):
     with_skin = _final_state(tmp_path, mps, "with_skin")
     for key in ("x", "v", "p"):
         np.testing.assert_array_equal(without_skin[key], with_skin[key], err_msg=key)
+
+
+def _with_pair_counts(tmp_path, mps, monkeypatch, name):
+    """The final state of the dam break and the number of pairs of each step's list."""
+    from mpsframe.assembly import pipeline
+    from mpsframe.core.neighbours import build_skinned_rows as build
+
+    counts = []
+
+    def counting(*args):
+        lists = build(*args)
+        counts.append(lists[1].shape[0])
+        return lists
+
+    monkeypatch.setattr(pipeline, "build_skinned_rows", counting)
+    path = mps.write_scene(tmp_path / f"{name}.yaml", DAM_BREAK_3D)
+    out = rundir.create_run_dir(tmp_path / name)
+    summary = run_simulation(resolve_file(path, []), out, progress=False)
+    assert summary["status"] == "completed" and summary["steps"] >= 30
+    return np.load(out / rundir.FINAL_STATE_FILE), summary, counts
+
+
+def test_per_particle_skins_change_no_bit(tmp_path, mps, monkeypatch):
+    """Each particle's skin follows the fastest fluid within reach of it
+    (pipeline.LOCAL_SKIN_FACTOR); the list is shorter, each row in the order of the list
+    with the common skin, and no particle outruns its skin: the run is the one with the
+    common skin, to the bit.  Where one does, the step's list is rebuilt with the common
+    skin, and the run is the same again."""
+    from mpsframe.assembly import pipeline
+
+    monkeypatch.setattr(pipeline, "LOCAL_SKIN_FACTOR", None)
+    common, s_common, n_common = _with_pair_counts(tmp_path, mps, monkeypatch, "common")
+    monkeypatch.setattr(pipeline, "LOCAL_SKIN_FACTOR", 2.0)
+    local, s_local, n_local = _with_pair_counts(tmp_path, mps, monkeypatch, "local")
+    # one step fell back: the first, from rest, where a corner of the column moves farther
+    # than 2 dt^2 g, the common skin itself (the common list has no check to notice)
+    assert s_local["skin_rebuilds"] == 1 and s_common["skin_rebuilds"] == 0
+    assert len(n_local) == len(n_common) + 1  # the step that fell back built two lists
+    # never longer; shorter once the water moves (on the resting lattice no pair lies in a skin)
+    assert all(a <= b for a, b in zip(n_local[2:], n_common[1:]))
+    assert n_local[-1] < 0.98 * n_common[-1]
+    for key in ("x", "v", "p"):
+        np.testing.assert_array_equal(local[key], common[key], err_msg=key)
+    monkeypatch.setattr(pipeline, "LOCAL_SKIN_FACTOR", 1e-3)  # skins every particle outruns
+    short, s_short, n_short = _with_pair_counts(tmp_path, mps, monkeypatch, "short")
+    assert s_short["skin_rebuilds"] == s_short["steps"]  # every step fell back
+    assert len(n_short) == 2 * len(n_common)
+    for key in ("x", "v", "p"):
+        np.testing.assert_array_equal(short[key], common[key], err_msg=key)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from mpsframe.core.neighbours import build_neighbour_list, build_neighbour_rows, build_neighbour_rows_two_radii
+from mpsframe.core.neighbours import (build_neighbour_list, build_neighbour_rows, build_neighbour_rows_two_radii,
+                                      build_skinned_rows)
 
 
 def _pairs_from_csr(start, index):
@@ -132,3 +133,52 @@ def test_two_radii_give_the_searches_at_each_radius(dim):
         row = index[start[i]:start[i + 1]].tolist()
         near = i2[s2[i]:s2[i + 1]].tolist()
         assert near == [j for j in row if j in set(near)]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_skinned_rows_widen_each_pair_by_its_two_skins(dim):
+    """build_skinned_rows: j is in row i exactly where |x_j - x_i| < radius + s_i + s_j
+    (and likewise for the near radius), against a brute-force distance matrix."""
+    rng = np.random.default_rng(13)
+    n = 500
+    x = rng.uniform(0, 1, (n, dim))
+    skin = np.where(rng.uniform(size=n) < 0.2, rng.uniform(0, 0.03, n), 0.0)
+    wanted = rng.uniform(size=n) < 0.6
+    radius, near = 0.08, 0.05
+    start, index, s2, i2 = build_skinned_rows(x, radius, near, wanted, skin, radius + 2 * skin.max())
+    r = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(-1))
+    np.fill_diagonal(r, np.inf)
+    widened = skin[:, None] + skin[None, :]
+    for rad, (st, ix) in ((radius, (start, index)), (near, (s2, i2))):
+        ref = {(i, j) for i, j in zip(*np.nonzero(r < rad + widened)) if wanted[i]}
+        assert _pairs_from_csr(st, ix) == ref
+    # the skins matter: more pairs than at the bare radius, fewer than with every skin the largest
+    bare = _pairs_from_csr(*build_neighbour_rows(x, radius, wanted))
+    widest = _pairs_from_csr(*build_neighbour_rows(x, radius + 2 * skin.max(), wanted))
+    assert len(bare) < index.shape[0] < len(widest)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_skinned_rows_keep_the_order_of_the_widest_list(dim):
+    """With the same reach the list with per-particle skins (up to the whole common skin
+    of a pair, the widening cut at the reach) is the list with the common skin, less some
+    pairs, each row in the same order: sums over its pairs within a radius are the same
+    to the bit."""
+    rng = np.random.default_rng(14)
+    n = 700
+    x = rng.uniform(0, 1, (n, dim))
+    common = 0.02
+    skin = rng.uniform(0, common, n) ** 2 / common  # mostly small, some up to the common skin
+    wanted = np.ones(n, dtype=bool)
+    reach = 0.07 + common
+    start, index, _, _ = build_skinned_rows(x, 0.07, 0.0, wanted, skin, reach)
+    w_start, w_index, _, _ = build_skinned_rows(x, 0.07, 0.0, wanted, np.full(n, 0.5 * common), reach)
+    assert index.shape[0] < w_index.shape[0]
+    r = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(-1))
+    np.fill_diagonal(r, np.inf)
+    ref = set(zip(*np.nonzero(r < np.minimum(0.07 + skin[:, None] + skin[None, :], reach))))
+    assert _pairs_from_csr(start, index) == ref
+    for i in range(n):
+        row = index[start[i]:start[i + 1]].tolist()
+        wide = w_index[w_start[i]:w_start[i + 1]].tolist()
+        assert row == [j for j in wide if j in set(row)]
