@@ -71,21 +71,24 @@ def _axis_gap(coord, k, origin_d, cell):
 
 
 @njit(cache=True)
-def _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, out, write_from, out_near,
+def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, out, write_from, out_near,
            write_near):
     """Count the neighbours of sorted particle p within the radius and within the near
-    radius, each widened by the two particles' skins ``ss`` up to the reach (``write_from
-    < 0``), or write them; returns (count, near count)."""
+    radius, each widened by the two particles' skins (``xs[:, 3]``) up to the reach
+    (``write_from < 0``), or write them; returns (count, near count)."""
     span = CELLS_PER_RADIUS
     px = xs[p, 0]
     py = xs[p, 1]
     pz = xs[p, 2]
-    sp = ss[p]
+    sp = xs[p, 3]
     cx = min(max(int((px - origin[0]) / cell), 0), ncell[0] - 1)
     cy = min(max(int((py - origin[1]) / cell), 0), ncell[1] - 1)
     cz = min(max(int((pz - origin[2]) / cell), 0), ncell[2] - 1)
     x_lo = max(cx - span, 0)
     x_hi = min(cx + span, ncell[0] - 1)
+    widened = radius + sp
+    clamped = reach - radius - sp  # a skin of q this wide widens the pair to the reach
+    near_reach = near_radius + reach - radius
     found = 0
     found_near = 0
     for kz in range(max(cz - span, 0), min(cz + span, ncell[2] - 1) + 1):
@@ -96,21 +99,25 @@ def _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, n
                 continue
             row = (kz * ncell[1] + ky) * ncell[0]
             for q in range(cell_start[row + x_lo], cell_start[row + x_hi + 1]):
-                if q == p:
-                    continue
                 dx = xs[q, 0] - px
                 dy = xs[q, 1] - py
                 dz = xs[q, 2] - pz
                 r2 = dx * dx + dy * dy + dz * dz
                 if r2 >= reach2:  # most candidates: beyond every pair's reach
                     continue
-                widened = min(radius + sp + ss[q], reach)
-                if r2 < widened * widened:
-                    if write_from >= 0:
-                        out[write_from + found] = order[q]
-                    found += 1
-                    widened = min(near_radius + sp + ss[q], near_radius + reach - radius)
-                    if near_radius > 0.0 and r2 < widened * widened:
+                sq = xs[q, 3]
+                if sq < clamped:
+                    w = widened + sq
+                    if r2 >= w * w:
+                        continue
+                if q == p:
+                    continue
+                if write_from >= 0:
+                    out[write_from + found] = order[q]
+                found += 1
+                if near_radius > 0.0:
+                    w = min(near_radius + sp + sq, near_reach)
+                    if r2 < w * w:
                         if write_from >= 0:
                             out_near[write_near + found_near] = order[q]
                         found_near += 1
@@ -187,12 +194,11 @@ def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
         origin[d] = lo
         ncell[d] = max(1, int((hi - lo) / cell) + 1)
     cell_start, order = bin_particles(x, origin, cell, ncell)
-    xs = np.zeros((n, 3))  # positions in cell order, padded to 3 axes
-    ss = np.empty(n)  # skins in cell order
+    xs = np.zeros((n, 4))  # positions in cell order, padded to 3 axes, and the skin
     for p in prange(n):
         for d in range(dim):
             xs[p, d] = x[order[p], d]
-        ss[p] = skin[order[p]]
+        xs[p, 3] = skin[order[p]]
     reach2 = reach * reach
     counts = np.zeros(n + 1, dtype=np.int64)
     counts_near = np.zeros(n + 1, dtype=np.int64)
@@ -200,7 +206,7 @@ def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        c, c_near = _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, no_out, -1,
+        c, c_near = _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, no_out, -1,
                            no_out, -1)
         counts[order[p] + 1] = c
         counts_near[order[p] + 1] = c_near
@@ -208,7 +214,7 @@ def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
     for p in prange(n):
         if not wanted[order[p]]:
             continue
-        _visit(xs, ss, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, index, counts[order[p]],
+        _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, index, counts[order[p]],
                index_near, counts_near[order[p]])
     return counts, index, counts_near, index_near
 
