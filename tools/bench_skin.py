@@ -63,7 +63,9 @@ def main(argv=None) -> int:
     sim = build_simulation(resolve_file(args.run_dir / "config.resolved.yaml", []))
     results = []
     for rep in range(args.repeats):
-        for label, threshold, factor in WAYS:
+        # reversed every other repeat: a way's place in the sequence moves its time
+        # (measured: the PPE solve, which no way changes, ran 10-20 % slower in third place)
+        for label, threshold, factor in (WAYS if rep % 2 == 0 else WAYS[::-1]):
             results.append({"way": label, "repeat": rep, **measure(sim, point, threshold, factor, args.steps)})
     print(f"{args.run_dir}: {sim.state.n} particles at t = {point.t:.3f} s, {args.steps} steps each way")
     print(f"{'way':<28}{'repeat':>7}{'steps/s':>9}{'reach/l0':>9}{'pairs':>11}{'at r*':>11}{'rebuilds':>9}")
