@@ -53,7 +53,8 @@ def memory_estimate(sim) -> dict[str, float]:
     it is shorter, and both again without the skin; the skin taken as the pipeline's
     common one, 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut
     by the Courant limit at that speed (a skin per particle gives shorter lists, down to
-    half in a developed 3D flow); the positions the list was built at and the skins.  PPE matrix: fluid rows x (1 + lattice points within
+    half in a developed 3D flow); the search's buffers, which hold the lists a second time
+    while it copies them out; the positions the list was built at and the skins.  PPE matrix: fluid rows x (1 + lattice points within
     re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
     chosen solver stage says one solve of that size allocates (its vectors, a multigrid
     hierarchy; ``Stage.workspace_bytes``)."""
@@ -73,16 +74,17 @@ def memory_estimate(sim) -> dict[str, float]:
     per_particle = len(stencil_offsets(ctx.dim, ctx.l0, r_max + skin))
     counts = sim.particles.counts()
     rows = counts["fluid"]
-    nbr = rows * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    with_skin = rows * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)  # as the pipeline's restricted list
     if r_near < 0.9 * r_max:
-        nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+        with_skin += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     # the same lists without the skin, from the collision to the correction (pipeline.pairs_at_r_star),
     # and the byte per pair of the skin list that picks them
-    nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_max)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    at_r_star = rows * len(stencil_offsets(ctx.dim, ctx.l0, r_max)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     if r_near < 0.9 * r_max:
-        nbr += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
-    nbr += rows * per_particle
+        at_r_star += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
+    # the search holds its pairs twice while it copies them from its chunks' buffers to the lists
+    nbr = max(2 * with_skin, with_skin + at_r_star + rows * per_particle)
     nbr += n * (ctx.dim + 1) * 8  # where the list was built and each particle's skin (pipeline.list_valid_here)
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8

@@ -18,6 +18,10 @@ from numba import njit, prange
 from mpsframe.core.operators import distance2
 
 CELLS_PER_RADIUS = 2
+# the search's chunks of cell-sorted particles, each with its own buffer of pairs, and the
+# pairs per row a chunk's buffer first has room for (it grows by half as needed)
+SEARCH_CHUNKS = 256
+FIRST_ROOM_PER_ROW = 32
 
 
 @njit(cache=True)
@@ -71,11 +75,22 @@ def _axis_gap(coord, k, origin_d, cell):
 
 
 @njit(cache=True)
-def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, out, write_from, out_near,
-           write_near):
-    """Count the neighbours of sorted particle p within the radius and within the near
-    radius, each widened by the two particles' skins (``xs[:, 3]``) up to the reach
-    (``write_from < 0``), or write them; returns (count, near count)."""
+def _room_for(buf, need):
+    """``buf``, or a copy half as long again (at least ``need`` entries) if it is shorter."""
+    if need <= buf.shape[0]:
+        return buf
+    grown = np.empty(max(need, buf.shape[0] + buf.shape[0] // 2), dtype=np.int32)
+    grown[:buf.shape[0]] = buf
+    return grown
+
+
+@njit(cache=True)
+def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, buf, pos, buf_near,
+           pos_near):
+    """Append the neighbours of sorted particle p within the radius, and within the near
+    radius, each widened by the two particles' skins (``xs[:, 3]``) up to the reach, to
+    ``buf`` from ``pos`` and to ``buf_near`` from ``pos_near`` (grown as needed); returns
+    the buffers and their new ends."""
     span = CELLS_PER_RADIUS
     px = xs[p, 0]
     py = xs[p, 1]
@@ -89,8 +104,6 @@ def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell
     widened = radius + sp
     clamped = reach - radius - sp  # a skin of q this wide widens the pair to the reach
     near_reach = near_radius + reach - radius
-    found = 0
-    found_near = 0
     for kz in range(max(cz - span, 0), min(cz + span, ncell[2] - 1) + 1):
         gz = _axis_gap(pz, kz, origin[2], cell) if ncell[2] > 1 else 0.0
         for ky in range(max(cy - span, 0), min(cy + span, ncell[1] - 1) + 1):
@@ -98,7 +111,12 @@ def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell
             if gy * gy + gz * gz >= reach2:
                 continue
             row = (kz * ncell[1] + ky) * ncell[0]
-            for q in range(cell_start[row + x_lo], cell_start[row + x_hi + 1]):
+            first = cell_start[row + x_lo]
+            last = cell_start[row + x_hi + 1]
+            buf = _room_for(buf, pos + last - first)
+            if near_radius > 0.0:
+                buf_near = _room_for(buf_near, pos_near + last - first)
+            for q in range(first, last):
                 dx = xs[q, 0] - px
                 dy = xs[q, 1] - py
                 dz = xs[q, 2] - pz
@@ -112,16 +130,14 @@ def _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell
                         continue
                 if q == p:
                     continue
-                if write_from >= 0:
-                    out[write_from + found] = order[q]
-                found += 1
+                buf[pos] = order[q]
+                pos += 1
                 if near_radius > 0.0:
                     w = min(near_radius + sp + sq, near_reach)
                     if r2 < w * w:
-                        if write_from >= 0:
-                            out_near[write_near + found_near] = order[q]
-                        found_near += 1
-    return found, found_near
+                        buf_near[pos_near] = order[q]
+                        pos_near += 1
+    return buf, pos, buf_near, pos_near
 
 
 @njit(cache=True)
@@ -200,22 +216,49 @@ def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
             xs[p, d] = x[order[p], d]
         xs[p, 3] = skin[order[p]]
     reach2 = reach * reach
+    # one pass: each chunk of the cell-sorted particles appends its rows to a buffer of
+    # its own, and the rows are then copied to their places (a count pass first would
+    # compute every candidate distance twice: 25-35 % slower in 3D)
+    chunks = min(SEARCH_CHUNKS, max(1, n // 64))
     counts = np.zeros(n + 1, dtype=np.int64)
     counts_near = np.zeros(n + 1, dtype=np.int64)
-    no_out = np.empty(0, dtype=np.int32)
-    for p in prange(n):
-        if not wanted[order[p]]:
-            continue
-        c, c_near = _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, no_out, -1,
-                           no_out, -1)
-        counts[order[p] + 1] = c
-        counts_near[order[p] + 1] = c_near
+    begins = np.zeros(n, dtype=np.int64)  # where sorted particle p's row begins in its chunk's buffer
+    begins_near = np.zeros(n, dtype=np.int64)
+    bufs = [np.empty(0, dtype=np.int32) for _ in range(chunks)]
+    bufs_near = [np.empty(0, dtype=np.int32) for _ in range(chunks)]
+    for c in prange(chunks):
+        p0 = c * n // chunks
+        p1 = (c + 1) * n // chunks
+        rows = 0
+        for p in range(p0, p1):
+            if wanted[order[p]]:
+                rows += 1
+        buf = np.empty(FIRST_ROOM_PER_ROW * rows, dtype=np.int32)
+        buf_near = np.empty(FIRST_ROOM_PER_ROW * rows if near_radius > 0.0 else 0, dtype=np.int32)
+        pos = 0
+        pos_near = 0
+        for p in range(p0, p1):
+            begins[p] = pos
+            begins_near[p] = pos_near
+            if wanted[order[p]]:
+                buf, pos, buf_near, pos_near = _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell,
+                                                      ncell, cell_start, buf, pos, buf_near, pos_near)
+            counts[order[p] + 1] = pos - begins[p]
+            counts_near[order[p] + 1] = pos_near - begins_near[p]
+        bufs[c] = buf
+        bufs_near[c] = buf_near
     index, index_near = _rows_from_counts(counts, counts_near)
-    for p in prange(n):
-        if not wanted[order[p]]:
-            continue
-        _visit(xs, order, p, radius, near_radius, reach, reach2, origin, cell, ncell, cell_start, index, counts[order[p]],
-               index_near, counts_near[order[p]])
+    for c in prange(chunks):
+        buf = bufs[c]
+        buf_near = bufs_near[c]
+        for p in range((c * n) // chunks, ((c + 1) * n) // chunks):
+            i = order[p]
+            for k in range(counts[i + 1] - counts[i]):
+                index[counts[i] + k] = buf[begins[p] + k]
+            for k in range(counts_near[i + 1] - counts_near[i]):
+                index_near[counts_near[i] + k] = buf_near[begins_near[p] + k]
+        bufs[c] = np.empty(0, dtype=np.int32)
+        bufs_near[c] = np.empty(0, dtype=np.int32)
     return counts, index, counts_near, index_near
 
 

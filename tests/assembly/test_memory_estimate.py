@@ -17,12 +17,20 @@ from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
-def _list_bytes(sim, *lists):
-    """The lists' bytes, and the positions and skins they were built with (one float64
-    per coordinate and one per particle, pipeline.list_valid_here)."""
+def _list_bytes(*lists):
     distinct = {id(lst): lst for lst in lists if lst is not None}.values()
-    built_at = sim.state.n * (sim.ctx.dim + 1) * 8
-    return sum(lst.index.nbytes + lst.start.nbytes for lst in distinct) + built_at
+    return sum(lst.index.nbytes + lst.start.nbytes for lst in distinct)
+
+
+def _held_by_the_lists(sim):
+    """What the step's lists held at their largest (bytes): the search's pairs twice while
+    it copies them out of its buffers, or the lists with the skin beside those at r* and
+    the pick's byte per pair; plus the positions and skins the lists were built with (one
+    float64 per coordinate and one per particle, pipeline.list_valid_here)."""
+    with_skin = _list_bytes(sim.nbrs, sim.near)
+    picked = sim.nbrs_at_r_star is not sim.nbrs
+    at_r_star = _list_bytes(sim.nbrs_at_r_star, sim.near_at_r_star) + sim.nbrs.index.shape[0] if picked else 0
+    return max(2 * with_skin, with_skin + at_r_star) + sim.state.n * (sim.ctx.dim + 1) * 8
 
 
 @pytest.mark.parametrize("config, overrides", [
@@ -33,10 +41,11 @@ def test_estimate_bounds_what_one_step_allocates(config, overrides):
     sim = build_simulation(resolve_file(CONFIGS / config, overrides))
     mem = memory_estimate(sim)
     sim.step(sim.choose_dt())
-    lists = _list_bytes(sim, sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star)
+    lists = _held_by_the_lists(sim)
     # an upper bound: the estimate takes the skin of the fastest flow the domain height
-    # allows (sqrt(2 g H)), the step here starts at rest; not an absurd one
-    assert 1.0 <= mem["neighbour_list"] / lists < 3.5, (mem["neighbour_list"], lists)
+    # allows (sqrt(2 g H)), the step here starts at rest; not an absurd one (measured
+    # 1.32 for collapse2d and 1.42 for bend90 at l0 = 0.1 m, since the search's buffers)
+    assert 1.0 <= mem["neighbour_list"] / lists < 2.0, (mem["neighbour_list"], lists)
     nnz = sim.solver_stats.nonzeros_last
     # an upper bound too: every fluid particle counted as an unknown with a full
     # neighbourhood; surface particles (P = 0) and thin layers have fewer
@@ -59,9 +68,9 @@ def test_neighbour_estimate_matches_a_step_at_the_fastest_speed_it_assumes(confi
     sim.step(sim.choose_dt())
     assert sim.nbrs.radius - max(sim.ctx.re_n, sim.ctx.re_grad, sim.ctx.re_lap) == pytest.approx(mem["skin_m"], rel=0.02)
     assert sim.nbrs_at_r_star is not sim.nbrs
-    lists = _list_bytes(sim, sim.nbrs, sim.near, sim.nbrs_at_r_star, sim.near_at_r_star) + sim.nbrs.index.shape[0]  # + the picks
+    lists = _held_by_the_lists(sim)
     # every fluid particle counted with a full lattice neighbourhood (the surface's are
-    # fewer): 1.03 and 1.06 of what the step built
+    # fewer): 1.03 and 1.05 of what the step built
     assert 1.0 <= mem["neighbour_list"] / lists < 1.3, (mem["neighbour_list"], lists)
 
 
