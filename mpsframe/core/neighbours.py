@@ -38,6 +38,27 @@ def _cell_index(x, i, d, origin, cell, ncell):
 
 
 @njit(cache=True)
+def cell_grid(x, cell):
+    """``(origin, ncell)``: cells of width ``cell`` (m) over the points' bounding box, on
+    3 axes (one cell along an axis the points do not have)."""
+    n, dim = x.shape
+    origin = np.zeros(3)
+    ncell = np.ones(3, dtype=np.int64)
+    for d in range(dim):
+        lo = np.inf
+        hi = -np.inf
+        for i in range(n):
+            lo = min(lo, x[i, d])
+            hi = max(hi, x[i, d])
+        if n == 0:
+            lo = 0.0
+            hi = 0.0
+        origin[d] = lo
+        ncell[d] = max(1, int((hi - lo) / cell) + 1)
+    return origin, ncell
+
+
+@njit(cache=True)
 def bin_particles(x, origin, cell, ncell):
     """Counting sort of particles into cells; returns (cell_start, order)."""
     n = x.shape[0]
@@ -194,21 +215,7 @@ def build_skinned_rows(x, radius, near_radius, wanted, skin, reach):
     n = x.shape[0]
     dim = x.shape[1]
     cell = reach / CELLS_PER_RADIUS
-    origin = np.zeros(3)
-    ncell = np.ones(3, dtype=np.int64)
-    for d in range(dim):
-        lo = np.inf
-        hi = -np.inf
-        for i in range(n):
-            if x[i, d] < lo:
-                lo = x[i, d]
-            if x[i, d] > hi:
-                hi = x[i, d]
-        if n == 0:
-            lo = 0.0
-            hi = 0.0
-        origin[d] = lo
-        ncell[d] = max(1, int((hi - lo) / cell) + 1)
+    origin, ncell = cell_grid(x, cell)
     cell_start, order = bin_particles(x, origin, cell, ncell)
     xs = np.zeros((n, 4))  # positions in cell order, padded to 3 axes, and the skin
     for p in prange(n):

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from mpsframe.core.fields import FLUID
+from mpsframe.core.neighbours import cell_grid
 
 
 @njit(cache=True, parallel=True)
@@ -32,16 +33,7 @@ def local_skins(x, v, ptype, reach, dt, accel, factor, cap, out):
     Wall particles get 0: they do not move within a step.  Returns the mean fluid skin."""
     n = x.shape[0]
     dim = x.shape[1]
-    origin = np.zeros(3)
-    ncell = np.ones(3, dtype=np.int64)
-    for d in range(dim):
-        lo = np.inf
-        hi = -np.inf
-        for i in range(n):
-            lo = min(lo, x[i, d])
-            hi = max(hi, x[i, d])
-        origin[d] = lo if n else 0.0
-        ncell[d] = max(1, int((hi - lo) / reach) + 1) if n else 1
+    origin, ncell = cell_grid(x, reach)
     cell_of = np.zeros(n, dtype=np.int64)
     fastest = np.zeros(ncell[0] * ncell[1] * ncell[2])  # m/s, per cell
     for i in range(n):  # serial: cells are shared between particles
