@@ -291,6 +291,10 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         build_lists(lists["x_built"], lists["skin"], r_max + lists["common"])
         sim.skin_rebuilds += 1
 
+    def near_list_here():
+        list_valid_here()
+        return sim.near
+
     phases.append(Phase("neighbours", neighbours, ("x",)))
 
     if "n_k" in reads_all:
@@ -324,14 +328,14 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     def wall_clearance(dt):
         # keeps every fluid particle clear of the solid surfaces (kinematic no-penetration)
-        list_valid_here()
-        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], sim.near.start, sim.near.index,
+        near = near_list_here()
+        enforce_wall_clearance(st["x"], st["v"], st["type"], st["normal"], st["depth"], near.start, near.index,
                                clearance, 2.0 * num.l0, patch)
 
     if collide is not None:
         # before the PPE, as in Koshizuka's MPS: approaching close pairs are separated
         # before their 1/r^2 terms reach the source and the gradient
-        phases.append(Phase("collision", lambda dt: (list_valid_here(), collide(st, sim.near, dt)), stages["collision"].fields_read(), stages["collision"].writes))
+        phases.append(Phase("collision", lambda dt: collide(st, near_list_here(), dt), stages["collision"].fields_read(), stages["collision"].writes))
 
     def pairs_at_r_star(dt):
         # from here to the correction the particles stand at r*: the phases in between
@@ -413,7 +417,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     phases.append(Phase("correct", pressure_correct, ("grad_p",), ("x", "v", "dv")))
 
     if shift is not None:
-        phases.append(Phase("shifting", lambda dt: (list_valid_here(), shift(st, sim.near, dt)), stages["shifting"].fields_read(), stages["shifting"].writes))
+        phases.append(Phase("shifting", lambda dt: shift(st, near_list_here(), dt), stages["shifting"].fields_read(), stages["shifting"].writes))
 
     if has_walls:
         phases.append(Phase("wall_clearance", wall_clearance, ("x", "v", "type", "normal", "depth"), ("x", "v")))
