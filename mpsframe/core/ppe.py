@@ -30,6 +30,9 @@ from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_s
 from mpsframe.core.operators import coordinate, distance2
 from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT
 
+# assemble_ppe_corrected: chunks of rows, each with its own scratch arrays
+ASSEMBLY_CHUNKS = 256
+
 
 @njit(cache=True)
 def number_unknowns(ptype, surface, row_of):
@@ -140,18 +143,16 @@ def gather_pressure(p, particle_of_row, out):
 
 
 @njit(cache=True, inline="always")
-def _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad):
-    """(c W(r_ij), c (q.r_ij) (D/n0g) W_g/|r_ij|^2): the plain coupling of eq. (6) and the
-    correction subtracted from it (see :func:`assemble_ppe_corrected`); 0 outside each
-    radius, and no correction for a coincident pair."""
-    r2 = distance2(x, i, j)
-    plain = 0.0
+def _corrected_coupling(sep, k, w_lap, w_grad, qx, qy, qz, coef, coef_grad, rg2):
+    """(c W(r_ij), c (q.r_ij) (D/n0g) W_g/|r_ij|^2) of the row's pair k (its offset and
+    r^2 in ``sep``, its weights in ``w_lap`` and ``w_grad``, 0 outside each radius): the
+    plain coupling of eq. (6) and the correction subtracted from it (see
+    :func:`assemble_ppe_corrected`); no correction for a coincident pair."""
+    plain = coef * w_lap[k]
     corr = 0.0
-    if r2 < re * re:
-        plain = coef * kernel_weight(kind, weight, math.sqrt(r2), re)
-    if 0.0 < r2 < re_grad * re_grad:
-        qr = qx * (x[j, 0] - x[i, 0]) + qy * (x[j, 1] - x[i, 1]) + qz * (coordinate(x, j, 2) - coordinate(x, i, 2))
-        corr = coef * coef_grad * qr * kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2
+    if 0.0 < sep[k, 3] < rg2:
+        qr = qx * sep[k, 0] + qy * sep[k, 1] + qz * sep[k, 2]
+        corr = coef * coef_grad * qr * w_grad[k] / sep[k, 3]
     return plain, corr
 
 
@@ -184,54 +185,74 @@ def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_sta
     re2 = re * re
     rg2 = re_grad * re_grad
     counts, indices, data, rhs = allocate_rows(x, row_of, particle_of_row, nbr_start, nbr_index, rm2)
-    for r in prange(rows):
-        i = particle_of_row[r]
-        m0 = m1 = m2 = 0.0  # sum_j r_ij W(r_ij), the first moment of eq. (6)'s weights
-        mom = ZERO_MOMENT  # the corrective matrix, before coef_grad
-        w_fluid = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_index[k]
-            r2 = distance2(x, i, j)
-            if r2 <= 0.0:
-                continue
-            dx = x[j, 0] - x[i, 0]
-            dy = x[j, 1] - x[i, 1]
-            dz = coordinate(x, j, 2) - coordinate(x, i, 2)
-            if r2 < re2:
-                w = kernel_weight(kind, weight, math.sqrt(r2), re)
-                if ptype[j] == FLUID:
-                    w_fluid += w
-                m0 += dx * w
-                m1 += dy * w
-                m2 += dz * w
-            if r2 < rg2:
-                mom = add_outer_product(mom, kernel_weight(kind, weight, math.sqrt(r2), re_grad) / r2, dx, dy, dz)
-        # q = C_i m_i; no correction where the matrix is nearly singular (det below 0.05^(D/2))
-        qx, qy, qz, solved = solve_moment_system(dim, mom, coef_grad, m0, m1, m2, 0.05 ** (dim / 2))
-        if not solved:
-            qx = qy = qz = 0.0
-        theta = 1.0
-        if limited:
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                j = nbr_index[k]
-                if ptype[j] != FLUID:
+    # a row's pairs are read three times (moments, limiter, couplings): each chunk of rows
+    # keeps one row's offsets and kernel weights in scratch arrays, so distances and
+    # weights are computed once, in the same arithmetic as before
+    chunks = min(ASSEMBLY_CHUNKS, max(1, rows // 64))
+    for c in prange(chunks):
+        r0 = c * rows // chunks
+        r1 = (c + 1) * rows // chunks
+        longest = 0
+        for r in range(r0, r1):
+            i = particle_of_row[r]
+            longest = max(longest, nbr_start[i + 1] - nbr_start[i])
+        sep = np.empty((longest, 4))  # dx, dy, dz, r^2 of each pair of the row
+        w_lap = np.empty(longest)  # W(r_ij) within re, else 0
+        w_grad = np.empty(longest)  # W_g(r_ij) within re_grad (and r_ij > 0), else 0
+        for r in range(r0, r1):
+            i = particle_of_row[r]
+            first = nbr_start[i]
+            count = nbr_start[i + 1] - first
+            m0 = m1 = m2 = 0.0  # sum_j r_ij W(r_ij), the first moment of eq. (6)'s weights
+            mom = ZERO_MOMENT  # the corrective matrix, before coef_grad
+            w_fluid = 0.0
+            for k in range(count):
+                j = nbr_index[first + k]
+                r2 = distance2(x, i, j)
+                dx = x[j, 0] - x[i, 0]
+                dy = x[j, 1] - x[i, 1]
+                dz = coordinate(x, j, 2) - coordinate(x, i, 2)
+                sep[k, 0] = dx
+                sep[k, 1] = dy
+                sep[k, 2] = dz
+                sep[k, 3] = r2
+                w_lap[k] = kernel_weight(kind, weight, math.sqrt(r2), re) if r2 < re2 else 0.0
+                w_grad[k] = kernel_weight(kind, weight, math.sqrt(r2), re_grad) if 0.0 < r2 < rg2 else 0.0
+                if r2 <= 0.0:
                     continue
-                plain, corr = _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad)
-                if corr > plain and plain < theta * corr:
-                    theta = plain / corr if plain > 0.0 else 0.0
-        pos = counts[r] + 1
-        diag = 0.0
-        b = -source[i]
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_index[k]
-            if distance2(x, i, j) >= rm2:
-                continue
-            plain, corr = _corrected_coupling(x, i, j, qx, qy, qz, kind, weight, re, coef, re_grad, coef_grad)
-            diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, j, plain - theta * corr, diag, b, pos, indices, data, rho, g, dt)
-        floor = 0.25 * n0 - w_fluid
-        if floor > 0.0:
-            diag += coef * floor
-        indices[counts[r]] = r
-        data[counts[r]] = diag + diag_extra
-        rhs[r] = b
+                if r2 < re2:
+                    if ptype[j] == FLUID:
+                        w_fluid += w_lap[k]
+                    m0 += dx * w_lap[k]
+                    m1 += dy * w_lap[k]
+                    m2 += dz * w_lap[k]
+                if r2 < rg2:
+                    mom = add_outer_product(mom, w_grad[k] / r2, dx, dy, dz)
+            # q = C_i m_i; no correction where the matrix is nearly singular (det below 0.05^(D/2))
+            qx, qy, qz, solved = solve_moment_system(dim, mom, coef_grad, m0, m1, m2, 0.05 ** (dim / 2))
+            if not solved:
+                qx = qy = qz = 0.0
+            theta = 1.0
+            if limited:
+                for k in range(count):
+                    if ptype[nbr_index[first + k]] != FLUID:
+                        continue
+                    plain, corr = _corrected_coupling(sep, k, w_lap, w_grad, qx, qy, qz, coef, coef_grad, rg2)
+                    if corr > plain and plain < theta * corr:
+                        theta = plain / corr if plain > 0.0 else 0.0
+            pos = counts[r] + 1
+            diag = 0.0
+            b = -source[i]
+            for k in range(count):
+                if sep[k, 3] >= rm2:
+                    continue
+                plain, corr = _corrected_coupling(sep, k, w_lap, w_grad, qx, qy, qz, coef, coef_grad, rg2)
+                diag, b, pos = add_coupling(x, v, ptype, normal, row_of, i, nbr_index[first + k], plain - theta * corr,
+                                            diag, b, pos, indices, data, rho, g, dt)
+            floor = 0.25 * n0 - w_fluid
+            if floor > 0.0:
+                diag += coef * floor
+            indices[counts[r]] = r
+            data[counts[r]] = diag + diag_extra
+            rhs[r] = b
     return counts, indices, data, rhs
