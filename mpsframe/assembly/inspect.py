@@ -54,10 +54,10 @@ def memory_estimate(sim) -> dict[str, float]:
     common one, 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut
     by the Courant limit at that speed (a skin per particle gives shorter lists, down to
     half in a developed 3D flow); the search's buffers, which hold the lists a second time
-    while it copies them out; the positions the list was built at and the skins.  PPE matrix: fluid rows x (1 + lattice points within
-    re_laplacian) x 12 B (wall particles carry no unknown).  Solver workspace: what the
-    chosen solver stage says one solve of that size allocates (its vectors, a multigrid
-    hierarchy; ``Stage.workspace_bytes``)."""
+    while it copies them out; the positions the list was built at and the skins.  PPE
+    matrix: fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles
+    carry no unknown).  Solver workspace: what the chosen solver stage says one solve of
+    that size allocates (its vectors, a multigrid hierarchy; ``Stage.workspace_bytes``)."""
     from mpsframe.core.lattice import stencil_offsets
 
     ctx, cfg = sim.ctx, sim.res.config

@@ -247,6 +247,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         phases.append(Phase("gates", _gate_motion(sim), ("gate", "x_built"), ("x", "v")))
 
     lists = {}  # where and with which skins the step's list was built (the checks below)
+    g_abs = float(np.linalg.norm(gravity))  # m/s^2
 
     def build_lists(x, skin, reach):
         start, index, near_start, near_index = build_skinned_rows(
@@ -259,7 +260,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         vmax = max_speed(st["v"], st["type"])
         if not math.isfinite(vmax):
             raise StepFailure("neighbours", "a fluid velocity is NaN or infinite")
-        common = 2.0 * dt * (vmax + float(np.linalg.norm(gravity)) * dt) + 1e-6 * num.l0  # of a pair
+        common = 2.0 * dt * (vmax + g_abs * dt) + 1e-6 * num.l0  # of a pair
         # rows for fluid particles only: no stage reads a wall particle's neighbours
         # (walls are not PPE unknowns), and walls are most of a 3D scene's particles
         # the last step's lists go before the new ones are built (peak memory)
@@ -267,26 +268,28 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         x = st["x"]
         if lists.get("n") != st.n:
             lists.update(n=st.n, x_built=np.empty_like(x), skin=np.empty(st.n))
-        skin = lists["skin"]
+        lists["common"] = common
         if LOCAL_SKIN_FACTOR is None:
-            skin.fill(0.5 * common)
-            lists["mean_skin"] = 0.5 * common
+            give_every_particle_the_common_skin()
         else:
             # at most the common skin of a pair: a particle moving faster than its gravity step
             # allows (a corner of a collapsing column) stays covered against a still neighbour
-            lists["mean_skin"] = local_skins(x, st["v"], st["type"], r_max + common, dt, float(np.linalg.norm(gravity)),
-                                             LOCAL_SKIN_FACTOR, common, skin)
-        lists.update(local=LOCAL_SKIN_FACTOR is not None, common=common)
+            lists["mean_skin"] = local_skins(x, st["v"], st["type"], r_max + common, dt, g_abs, LOCAL_SKIN_FACTOR,
+                                             common, lists["skin"])
+            lists["local"] = True
         np.copyto(lists["x_built"], x)
-        build_lists(x, skin, r_max + common)
+        build_lists(x, lists["skin"], r_max + common)
+
+    def give_every_particle_the_common_skin():
+        lists["skin"].fill(0.5 * lists["common"])
+        lists.update(local=False, mean_skin=0.5 * lists["common"])
 
     def list_valid_here():
         """Rebuild the step's list with the common skin if a particle has outrun its own
         since the list was built; the same list then as with LOCAL_SKIN_FACTOR = None."""
         if not lists["local"] or count_outrun(st["x"], lists["x_built"], lists["skin"]) == 0:
             return
-        lists["skin"].fill(0.5 * lists["common"])
-        lists.update(local=False, mean_skin=0.5 * lists["common"])
+        give_every_particle_the_common_skin()
         sim.nbrs = sim.near = None
         build_lists(lists["x_built"], lists["skin"], r_max + lists["common"])
         sim.skin_rebuilds += 1

@@ -25,7 +25,7 @@ FIRST_ROOM_PER_ROW = 32
 
 
 @njit(cache=True)
-def _cell_index(x, i, d, origin, cell, ncell):
+def cell_index(x, i, d, origin, cell, ncell):
     """Integer cell coordinate of particle i along axis d (0 for an absent axis)."""
     if d >= x.shape[1]:
         return 0
@@ -66,9 +66,9 @@ def bin_particles(x, origin, cell, ncell):
     cell_of = np.empty(n, dtype=np.int64)
     counts = np.zeros(ncells + 1, dtype=np.int64)
     for i in range(n):
-        cx = _cell_index(x, i, 0, origin, cell, ncell)
-        cy = _cell_index(x, i, 1, origin, cell, ncell)
-        cz = _cell_index(x, i, 2, origin, cell, ncell)
+        cx = cell_index(x, i, 0, origin, cell, ncell)
+        cy = cell_index(x, i, 1, origin, cell, ncell)
+        cz = cell_index(x, i, 2, origin, cell, ncell)
         lin = (cz * ncell[1] + cy) * ncell[0] + cx
         cell_of[i] = lin
         counts[lin + 1] += 1

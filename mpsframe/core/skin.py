@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from mpsframe.core.fields import FLUID
-from mpsframe.core.neighbours import cell_grid
+from mpsframe.core.neighbours import cell_grid, cell_index
 
 
 @njit(cache=True, parallel=True)
@@ -34,39 +34,30 @@ def local_skins(x, v, ptype, reach, dt, accel, factor, cap, out):
     n = x.shape[0]
     dim = x.shape[1]
     origin, ncell = cell_grid(x, reach)
-    cell_of = np.zeros(n, dtype=np.int64)
-    fastest = np.zeros(ncell[0] * ncell[1] * ncell[2])  # m/s, per cell
+    cell_of = np.zeros((n, 3), dtype=np.int64)
+    fastest = np.zeros((ncell[2], ncell[1], ncell[0]))  # m/s, per cell
     for i in range(n):  # serial: cells are shared between particles
-        lin = 0
-        for d in range(dim - 1, -1, -1):
-            k = min(int((x[i, d] - origin[d]) / reach), ncell[d] - 1)
-            lin = lin * ncell[d] + k
-        cell_of[i] = lin
+        for d in range(3):
+            cell_of[i, d] = cell_index(x, i, d, origin, reach, ncell)
         if ptype[i] == FLUID:
             s = 0.0
             for d in range(dim):
                 s += v[i, d] * v[i, d]
             s = math.sqrt(s)
-            if s > fastest[lin]:
-                fastest[lin] = s
-    stride = np.ones(3, dtype=np.int64)
-    for d in range(1, dim):
-        stride[d] = stride[d - 1] * ncell[d - 1]
+            if s > fastest[cell_of[i, 2], cell_of[i, 1], cell_of[i, 0]]:
+                fastest[cell_of[i, 2], cell_of[i, 1], cell_of[i, 0]] = s
     total = 0.0
     fluid = 0
     for i in prange(n):
         if ptype[i] != FLUID:
             out[i] = 0.0
             continue
-        lin = cell_of[i]
-        k0 = lin % ncell[0]
-        k1 = (lin // stride[1]) % ncell[1] if dim > 1 else 0
-        k2 = lin // stride[2] if dim > 2 else 0
+        k0, k1, k2 = cell_of[i, 0], cell_of[i, 1], cell_of[i, 2]
         s = 0.0
         for c2 in range(max(k2 - 1, 0), min(k2 + 1, ncell[2] - 1) + 1):
             for c1 in range(max(k1 - 1, 0), min(k1 + 1, ncell[1] - 1) + 1):
                 for c0 in range(max(k0 - 1, 0), min(k0 + 1, ncell[0] - 1) + 1):
-                    s = max(s, fastest[c2 * stride[2] + c1 * stride[1] + c0])
+                    s = max(s, fastest[c2, c1, c0])
         out[i] = min(factor * dt * (s + accel * dt), cap)
         total += out[i]
         fluid += 1
