@@ -5,7 +5,7 @@ Runs the config for ``--steps`` steps with its own solver, keeps the PPE system
 (A, b, the first guess and the unknowns' positions) of the last step, and then solves
 that system with each method ``--repeat`` times, to the config's relative tolerance:
 ``pbicgstab`` (Jacobi), ``pbicgstab_multigrid`` (the cell-aggregation V-cycle compiled
-with numba, 1 and 2 sweeps), and BiCGSTAB preconditioned by one V-cycle of a pyamg
+with numba, 1 and 2 sweeps, and 2 sweeps reading float32 copies of the matrix values), and BiCGSTAB preconditioned by one V-cycle of a pyamg
 hierarchy (smoothed aggregation or Ruge-Stuben).  Every hierarchy is built for the
 matrix, as a step has to.  Prints setup and solve milliseconds, iterations and the true residual,
 and writes JSON.  Single systems, so compare the methods' ratios within one run.
@@ -25,7 +25,7 @@ from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.cell_multigrid import build_hierarchy
-from mpsframe.stages.solver.numba_bicgstab import NumbaBiCGSTAB, pbicgstab_jacobi
+from mpsframe.stages.solver.numba_bicgstab import NumbaBiCGSTAB, pbicgstab_jacobi, right_preconditioned_bicgstab
 from mpsframe.stages.solver.numba_bicgstab_multigrid import MultigridParams, bicgstab_multigrid
 from mpsframe.stages.solver.scipy_krylov import relative_residual
 from study_output import finish  # tools/study_output.py (tools run as scripts)
@@ -94,6 +94,21 @@ def main(argv=None) -> int:
         rows.append({"method": f"pbicgstab_multigrid, {sweeps} sweep(s)", "setup_ms": min(setup), "solve_ms": min(solve),
                      "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok),
                      "levels": [int(n) for n in np.diff(h.row_off)]})
+    # the same V-cycle reading float32 copies of the matrix values (the Krylov products
+    # stay float64): pays only if the solve is bound by the matrix's bytes
+    setup, solve = [], []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        h = build_hierarchy(A.indptr, A.indices, A.data, positions, mg.cell * sim.ctx.l0, mg.max_coarse)
+        h32, data32 = h._replace(dv=h.dv.astype(np.float32)), A.data.astype(np.float32)
+        t1 = time.perf_counter()
+        x, it, ok = right_preconditioned_bicgstab(A.indptr, A.indices, A.data, b, x0, rtol, 500, h.inv_diag, h32,
+                                                  mg.omega, 2, mg.scale, data32)
+        setup.append(1e3 * (t1 - t0))
+        solve.append(1e3 * (time.perf_counter() - t1))
+    rows.append({"method": "pbicgstab_multigrid, 2 sweeps, float32 V-cycle", "setup_ms": min(setup),
+                 "solve_ms": min(solve), "iterations": int(it), "residual": relative_residual(A, x, b),
+                 "converged": bool(ok), "levels": [int(n) for n in np.diff(h.row_off)]})
     for name, make in HIERARCHIES.items():
         setup, solve = [], []
         for _ in range(args.repeat):

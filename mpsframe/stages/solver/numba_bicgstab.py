@@ -68,10 +68,11 @@ def _add_scaled(x, alpha, y):
 
 @njit(cache=True)
 def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, inv_diag, hierarchy, omega, sweeps,
-                                  scale):
+                                  scale, vcycle_data):
     """Solve A x = b (CSR) by BiCGSTAB with right preconditioning, converged on
     |r| <= rtol |b|; returns (x, iterations, converged).  The preconditioner is one
-    V-cycle of ``hierarchy`` (a :class:`Hierarchy`; ``inv_diag`` its level-0 part), or,
+    V-cycle of ``hierarchy`` (a :class:`Hierarchy`; ``inv_diag`` its level-0 part) on the
+    matrix values ``vcycle_data`` (``data`` itself; a benchmark passes a float32 copy), or,
     with ``hierarchy=None``, Jacobi with ``inv_diag`` fused into the vector updates.
     numba prunes the branches on ``hierarchy is None`` by its type, so the Jacobi
     version compiles no V-cycle.  A breakdown (rho or omega reaching zero before
@@ -111,7 +112,7 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, i
         beta = (rho / rho_prev) * (alpha / w)
         _new_direction(p, r, v, beta, w, jacobi, inv_diag, phat)
         if hierarchy is not None:
-            v_cycle_of(indptr, indices, data, hierarchy, p, phat, xw, bw, tw, omega, sweeps, scale)
+            v_cycle_of(indptr, indices, vcycle_data, hierarchy, p, phat, xw, bw, tw, omega, sweeps, scale)
         sv = matvec_dot(indptr, indices, data, phat, v, r_shadow)
         if sv == 0.0:
             return x, it, False
@@ -121,7 +122,7 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, i
             _add_scaled(x, alpha, phat)
             return x, it, True
         if hierarchy is not None:
-            v_cycle_of(indptr, indices, data, hierarchy, s, shat, xw, bw, tw, omega, sweeps, scale)
+            v_cycle_of(indptr, indices, vcycle_data, hierarchy, s, shat, xw, bw, tw, omega, sweeps, scale)
         ts, tt = matvec_dots(indptr, indices, data, shat, t, s)
         if tt == 0.0:
             return x, it, False
@@ -139,7 +140,8 @@ def right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, i
 def pbicgstab_jacobi(indptr, indices, data, diag, b, x0, rtol, maxiter):
     """Solve A x = b (A square CSR, non-zero diagonal ``diag``) by Jacobi-preconditioned
     BiCGSTAB; returns (x, iterations, converged)."""
-    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, 1.0 / diag, None, 1.0, 1, 1.0)
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, 1.0 / diag, None, 1.0, 1, 1.0,
+                                         data)
 
 
 @register

@@ -36,7 +36,8 @@ class MultigridParams(NumbaKrylovParams):
 def bicgstab_multigrid(indptr, indices, data, b, x0, rtol, maxiter, h, omega, sweeps, scale):
     """Solve A x = b (CSR) with one V-cycle of the hierarchy ``h`` (:class:`Hierarchy`)
     as right preconditioner; returns (x, iterations, converged)."""
-    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, h.inv_diag, h, omega, sweeps, scale)
+    return right_preconditioned_bicgstab(indptr, indices, data, b, x0, rtol, maxiter, h.inv_diag, h, omega, sweeps, scale,
+                                         data)
 
 
 @register
