@@ -5,8 +5,9 @@ Runs the config for ``--steps`` steps with its own solver, keeps the PPE system
 (A, b, the first guess and the unknowns' positions) of the last step, and then solves
 that system with each method ``--repeat`` times, to the config's relative tolerance:
 ``pbicgstab`` (Jacobi), ``pbicgstab_multigrid`` (the cell-aggregation V-cycle compiled
-with numba, 1 and 2 sweeps, and 2 sweeps reading float32 copies of the matrix values), and BiCGSTAB preconditioned by one V-cycle of a pyamg
-hierarchy (smoothed aggregation or Ruge-Stuben).  Every hierarchy is built for the
+with numba, 1 and 2 sweeps, and 2 sweeps reading float32 copies of the matrix values),
+and BiCGSTAB preconditioned by one V-cycle of a pyamg hierarchy (smoothed aggregation
+or Ruge-Stuben).  Every hierarchy is built for the
 matrix, as a step has to.  Prints setup and solve milliseconds, iterations and the true residual,
 and writes JSON.  Single systems, so compare the methods' ratios within one run.
 
