@@ -19,8 +19,12 @@ def test_every_method_solves_the_kept_system(tmp_path, mps):
     data = json.loads(out.read_text())
     assert data["unknowns"] > 200 and data["rtol"] == 1e-8  # the 20 x 20 block less its surface layer
     rows = data["rows"]
-    assert rows[0]["method"].startswith("pbicgstab") and len(rows) == 6
+    assert rows[0]["method"].startswith("pbicgstab") and len(rows) == 7
     assert all(r["converged"] and r["residual"] <= 1e-7 for r in rows), rows
     # a multigrid preconditioner needs far fewer iterations than Jacobi (its cost per
     # iteration is what the benchmark is for)
     assert all(r["iterations"] < rows[0]["iterations"] for r in rows[1:]), rows
+    # the V-cycle on float32 copies of the values is the same preconditioner to about 1e-7
+    by_method = {r["method"]: r for r in rows}
+    f64, f32 = by_method["pbicgstab_multigrid, 2 sweep(s)"], by_method["pbicgstab_multigrid, 2 sweeps, float32 V-cycle"]
+    assert abs(f32["iterations"] - f64["iterations"]) <= 1, (f64, f32)
