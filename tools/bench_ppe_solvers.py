@@ -27,7 +27,7 @@ from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.cell_multigrid import build_hierarchy
 from mpsframe.stages.solver.numba_bicgstab import NumbaBiCGSTAB, pbicgstab_jacobi, right_preconditioned_bicgstab
-from mpsframe.stages.solver.numba_bicgstab_multigrid import MultigridParams, bicgstab_multigrid
+from mpsframe.stages.solver.numba_bicgstab_multigrid import MultigridParams
 from mpsframe.stages.solver.scipy_krylov import relative_residual
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
@@ -83,33 +83,25 @@ def main(argv=None) -> int:
     rows.append({"method": "pbicgstab (Jacobi, numba)", "setup_ms": 0.0, "solve_ms": min(solve_ms),
                  "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok)})
     mg = MultigridParams()
-    for sweeps in (1, 2):
+    # the last variant's V-cycle reads float32 copies of the matrix values (the Krylov
+    # products stay float64): it pays only if the solve is bound by the matrix's bytes
+    for sweeps, single in ((1, False), (2, False), (2, True)):
         setup, solve = [], []
         for _ in range(args.repeat):
             t0 = time.perf_counter()
             h = build_hierarchy(A.indptr, A.indices, A.data, positions, mg.cell * sim.ctx.l0, mg.max_coarse)
+            values = A.data
+            if single:
+                h, values = h._replace(dv=h.dv.astype(np.float32)), A.data.astype(np.float32)
             t1 = time.perf_counter()
-            x, it, ok = bicgstab_multigrid(A.indptr, A.indices, A.data, b, x0, rtol, 500, h, mg.omega, sweeps, mg.scale)
+            x, it, ok = right_preconditioned_bicgstab(A.indptr, A.indices, A.data, b, x0, rtol, 500, h.inv_diag, h,
+                                                      mg.omega, sweeps, mg.scale, values)
             setup.append(1e3 * (t1 - t0))
             solve.append(1e3 * (time.perf_counter() - t1))
-        rows.append({"method": f"pbicgstab_multigrid, {sweeps} sweep(s)", "setup_ms": min(setup), "solve_ms": min(solve),
-                     "iterations": int(it), "residual": relative_residual(A, x, b), "converged": bool(ok),
+        rows.append({"method": f"pbicgstab_multigrid, {sweeps} sweep(s)" + (", float32 V-cycle" if single else ""),
+                     "setup_ms": min(setup), "solve_ms": min(solve), "iterations": int(it),
+                     "residual": relative_residual(A, x, b), "converged": bool(ok),
                      "levels": [int(n) for n in np.diff(h.row_off)]})
-    # the same V-cycle reading float32 copies of the matrix values (the Krylov products
-    # stay float64): pays only if the solve is bound by the matrix's bytes
-    setup, solve = [], []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        h = build_hierarchy(A.indptr, A.indices, A.data, positions, mg.cell * sim.ctx.l0, mg.max_coarse)
-        h32, data32 = h._replace(dv=h.dv.astype(np.float32)), A.data.astype(np.float32)
-        t1 = time.perf_counter()
-        x, it, ok = right_preconditioned_bicgstab(A.indptr, A.indices, A.data, b, x0, rtol, 500, h.inv_diag, h32,
-                                                  mg.omega, 2, mg.scale, data32)
-        setup.append(1e3 * (t1 - t0))
-        solve.append(1e3 * (time.perf_counter() - t1))
-    rows.append({"method": "pbicgstab_multigrid, 2 sweeps, float32 V-cycle", "setup_ms": min(setup),
-                 "solve_ms": min(solve), "iterations": int(it), "residual": relative_residual(A, x, b),
-                 "converged": bool(ok), "levels": [int(n) for n in np.diff(h.row_off)]})
     for name, make in HIERARCHIES.items():
         setup, solve = [], []
         for _ in range(args.repeat):
@@ -126,12 +118,12 @@ def main(argv=None) -> int:
                      "levels": [int(level.A.shape[0]) for level in ml.levels]})
     print(f"{args.config} {' '.join(args.overrides)}: the PPE of step {args.steps}, {A.shape[0]} unknowns, "
           f"{A.nnz} non-zeros, rtol {rtol:g}; fastest of {args.repeat}")
-    print(f"{'method':<46}{'setup ms':>10}{'solve ms':>10}{'total ms':>10}{'iter':>6}{'residual':>10}")
+    print(f"{'method':<50}{'setup ms':>10}{'solve ms':>10}{'total ms':>10}{'iter':>6}{'residual':>10}")
     base = rows[0]["solve_ms"]
     for r in rows:
         r["total_ms"] = r["setup_ms"] + r["solve_ms"]
         r["total_over_pbicgstab"] = r["total_ms"] / base
-        print(f"{r['method']:<46}{r['setup_ms']:10.1f}{r['solve_ms']:10.1f}{r['total_ms']:10.1f}"
+        print(f"{r['method']:<50}{r['setup_ms']:10.1f}{r['solve_ms']:10.1f}{r['total_ms']:10.1f}"
               f"{r['iterations']:6d}{r['residual']:10.1e}")
     return finish([args.overrides], args.out, {"config": str(args.config), "steps": args.steps,
                                                "unknowns": int(A.shape[0]), "nonzeros": int(A.nnz),

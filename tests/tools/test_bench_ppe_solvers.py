@@ -26,5 +26,5 @@ def test_every_method_solves_the_kept_system(tmp_path, mps):
     assert all(r["iterations"] < rows[0]["iterations"] for r in rows[1:]), rows
     # the V-cycle on float32 copies of the values is the same preconditioner to about 1e-7
     by_method = {r["method"]: r for r in rows}
-    f64, f32 = by_method["pbicgstab_multigrid, 2 sweep(s)"], by_method["pbicgstab_multigrid, 2 sweeps, float32 V-cycle"]
+    f64, f32 = by_method["pbicgstab_multigrid, 2 sweep(s)"], by_method["pbicgstab_multigrid, 2 sweep(s), float32 V-cycle"]
     assert abs(f32["iterations"] - f64["iterations"]) <= 1, (f64, f32)
