@@ -36,6 +36,20 @@ def inflow_speeds(sim, t: float) -> float:
     return best
 
 
+def inflow_record(sim) -> np.ndarray:
+    """(I, 2) per inflow of the scene at ``sim.t``: the discharge it feeds (m²/s per unit
+    width in 2D, m³/s in 3D) and the volume that has entered through its face since
+    ``run.start_time`` (m², m³): the whole layers that crossed it, l0^D a particle, so the
+    volumes sum to ``sim.injected`` l0^D (the frame field ``inflows``, sinks/base.py)."""
+    cfg = sim.res.config
+    out = np.zeros((len(cfg.scene.inflows), 2))
+    for k, (f, b) in enumerate(zip(cfg.scene.inflows, sim.particles.inflows)):
+        if b.per_layer:
+            layers = b.wraps(travelled_by(f, b, cfg.run.start_time), travelled_by(f, b, sim.t))
+            out[k] = f.rate_at(sim.t, b.area), layers * b.per_layer * b.l0 ** sim.state.dim
+    return out
+
+
 def inflow_phase(sim) -> Callable[[float], None]:
     """The phase that moves every buffer over the step ``dt`` (s) and converts the layers
     that cross their face; counts them in ``sim.injected``."""

@@ -8,6 +8,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from mpsframe.assembly.inflows import inflow_record
 from mpsframe.assembly.pipeline import Simulation
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.geometry.sections import SectionGeometry
@@ -15,12 +16,13 @@ from mpsframe.sinks.base import (GAUGE_FIELDS, MEASURED_FIELDS, SURFACE_LAYER_L0
                                  RunInfo, ScheduleClock, SinkHost, freeze)
 from mpsframe.sinks.discharge_csv import DischargeCsv, DischargeCsvParams
 from mpsframe.sinks.gauges_csv import GaugesCsv, GaugesCsvParams
+from mpsframe.sinks.inflow_csv import InflowCsv, InflowCsvParams
 
 
 def implied_sinks(cfg, sinks) -> list:
     """The CSV sinks a run adds on its own, every ``run.gauge_interval``: ``gauges_csv``
-    when the scene has gauges, ``discharge_csv`` when it has sections, unless ``outputs``
-    lists one."""
+    when the scene has gauges, ``discharge_csv`` when it has sections, ``inflow_csv`` when
+    it has inflows, unless ``outputs`` lists one."""
     names = {s.name for s in sinks}
     every = cfg.run.gauge_interval
     out = []
@@ -28,6 +30,8 @@ def implied_sinks(cfg, sinks) -> list:
         out.append(GaugesCsv(GaugesCsvParams(every_s=every)))
     if cfg.scene.sections and DischargeCsv.name not in names:
         out.append(DischargeCsv(DischargeCsvParams(every_s=every)))
+    if cfg.scene.inflows and InflowCsv.name not in names:
+        out.append(InflowCsv(InflowCsvParams(every_s=every)))
     return out
 
 
@@ -93,6 +97,8 @@ class Outputs:
         arrays.update(self._gauge_fields(need & GAUGE_FIELDS))
         if "discharges" in need:
             arrays["discharges"] = self._discharges()
+        if "inflows" in need:
+            arrays["inflows"] = inflow_record(sim)
         frozen = freeze(arrays)
         self.prepare_s += time.perf_counter() - t0
         for k in due:

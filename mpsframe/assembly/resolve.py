@@ -19,7 +19,7 @@ from mpsframe.config.loader import LineMap, explain_validation_error, format_loc
 from mpsframe.config.models import Config
 from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.registry import RegistryError, load_plugin_file
-from mpsframe.sinks.base import GAUGE_FIELDS, SECTION_FIELDS, Sink
+from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.base import Stage
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
@@ -109,13 +109,14 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
 
 
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
-    """ConfigError for an output that would write only gauge (or section) series in a scene
-    without gauges (sections), or a ``gauge_velocity`` option without gauges: the file
-    would hold nothing but times."""
+    """ConfigError for an output that would write only gauge (section, inflow) series in a
+    scene without gauges (sections, inflows), or a ``gauge_velocity``, ``discharge`` or
+    ``inflows`` option without them: the file would hold nothing but times."""
     for k, sink in enumerate(sinks):
         wanted = sink.fields_wanted()
         for fields, sites, key in ((GAUGE_FIELDS, cfg.scene.gauges, "gauges"),
-                                   (SECTION_FIELDS, cfg.scene.sections, "sections")):
+                                   (SECTION_FIELDS, cfg.scene.sections, "sections"),
+                                   (INFLOW_FIELDS, cfg.scene.inflows, "inflows")):
             if wanted and wanted <= fields and not sites:
                 raise ConfigError(
                     f"invalid config: {format_location(('outputs', k), lines, source)}: the output '{sink.name}' "
@@ -126,6 +127,11 @@ def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMa
             raise ConfigError(
                 f"invalid config: {format_location(('outputs', k, 'discharge'), lines, source)}: the scene has no "
                 "sections to measure a discharge through; add scene.sections or remove discharge."
+            )
+        if getattr(sink.params, "inflows", False) and not cfg.scene.inflows:
+            raise ConfigError(
+                f"invalid config: {format_location(('outputs', k, 'inflows'), lines, source)}: the scene has no "
+                "inflows to report; add scene.inflows or remove inflows."
             )
         if getattr(sink.params, "gauge_velocity", None) and not cfg.scene.gauges:
             raise ConfigError(

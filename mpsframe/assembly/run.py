@@ -129,7 +129,8 @@ def run_simulation(
             gauge_positions=tuple(tuple(g.position) for g in cfg.scene.gauges),
             config=res.as_dict(), gauge_references=gauge_references,
             gauge_velocity_references=load_velocity_references(res) if outputs.wants_gauge_velocity() else {},
-            section_names=tuple(s.name for s in cfg.scene.sections), end_time=t_end,
+            section_names=tuple(s.name for s in cfg.scene.sections),
+            inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
         ))
         rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))

@@ -20,6 +20,10 @@ name        shape        unit   meaning
 ``gauge_surface_velocity``  (G, D-1) f8  m/s  the same over the top SURFACE_LAYER_L0 l0
 ``discharges``  (S,) f8  m^(D-1)·m/s  volume flux through each cross-section (m²/s per
             unit width in 2D, m³/s in 3D; mpsframe/core/sections.py)
+``inflows``  (I, 2) f8  -  per inflow (scene.inflows): the discharge it feeds now
+            (m²/s per unit width in 2D, m³/s in 3D) and the volume that has entered
+            through its face since the run's start (m² per unit width in 2D, m³ in 3D;
+            mpsframe/assembly/inflows.py)
 ==========  ===========  =====  ==========================================
 
 The gauge fields use the depth's window (mpsframe/core/gauges.py); a velocity is nan
@@ -42,11 +46,14 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from mpsframe.atomic_files import write_text_atomic
 
 FIELD_NAMES = ("x", "v", "p", "n", "type", "surface", "gauges", "gauge_velocity", "gauge_surface_velocity",
-               "discharges")
+               "discharges", "inflows")
 GAUGE_FIELDS = frozenset({"gauges", "gauge_velocity", "gauge_surface_velocity"})
 SECTION_FIELDS = frozenset({"discharges"})
-#: the fields measured at frame time from the particles (not copies of the state)
-MEASURED_FIELDS = GAUGE_FIELDS | SECTION_FIELDS
+INFLOW_FIELDS = frozenset({"inflows"})
+#: the fields measured at frame time (not copies of the state): from the particles, and the inflows' record
+MEASURED_FIELDS = GAUGE_FIELDS | SECTION_FIELDS | INFLOW_FIELDS
+#: names of the ``inflows`` field's two columns: the discharge fed now, the volume entered so far
+INFLOW_COLUMNS = ("discharge", "volume")
 #: thickness of the top layer a surface velocity averages over, in l0 (as the report's speed map)
 SURFACE_LAYER_L0 = 1.5
 #: the frame field of each layer a gauge velocity is averaged over (depth_mean: q / h)
@@ -74,7 +81,7 @@ class RunInfo:
     """What a sink learns once, at ``open``.
 
     ``gauge_names`` label the ``gauges`` field, ``section_names`` the ``discharges``
-    field; ``gauge_positions`` are plan positions
+    field, ``inflow_names`` the rows of ``inflows``; ``gauge_positions`` are plan positions
     (m, D-1 values each); ``gauge_references`` maps a gauge name to a measured
     ``(t_s, h_m)`` series when the scene names one, ``gauge_velocity_references`` a
     measured ``(t_s, uv)`` plan velocity (uv (n, 2), m/s); ``config`` is the resolved config
@@ -91,6 +98,7 @@ class RunInfo:
     gauge_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     gauge_velocity_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     section_names: tuple[str, ...] = ()
+    inflow_names: tuple[str, ...] = ()
     end_time: float = math.inf
     #: simulated time (s) a resumed run continues from; None for a fresh run
     resumed_at: float | None = None

@@ -59,7 +59,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     out = args.rrd or args.recording.with_suffix(".rrd")
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
-                                                                        ("discharges", "discharge")) if counts[k])
+                                                                        ("discharges", "discharge"),
+                                                                        ("inflows", "inflow")) if counts[k])
     print(f"wrote {out}: {counts['clouds']} clouds, {counts['gauges']} gauge samples{extra}")
     return 0
 

@@ -1,7 +1,7 @@
 """``mcap`` sink: the ROS 2 topics of the ``ros2`` sink, recorded to ``<run_dir>/run.mcap``.
 
 The same topics as the ``ros2`` sink with the same parameters, gauge velocities
-(``gauge_velocity``) and discharges (``discharge``) included.
+(``gauge_velocity``), discharges (``discharge``) and inflows (``inflows``) included.
 
 Profile ``ros2``, schema encoding ``ros2msg``, message encoding ``cdr`` (the layout of
 rosbag2's MCAP plugin, which Foxglove reads), written with ``mcap_ros2`` from the
@@ -82,7 +82,8 @@ class McapParams(rm.TopicParams):
 
 @SINKS.register
 class McapSink(Sink):
-    """ROS 2 topics (gauges, PointCloud2, /clock, gauge velocities, discharges) recorded as CDR in an MCAP file."""
+    """ROS 2 topics (gauges, PointCloud2, /clock, gauge velocities, discharges, inflows) recorded as CDR in an
+    MCAP file."""
 
     name: ClassVar[str] = "mcap"
     Params: ClassVar[type] = McapParams
@@ -122,8 +123,8 @@ class McapSink(Sink):
             self._f.close()
             raise SinkUnavailable(f"mcap compression '{p.compression}' needs a missing package ({exc})") from exc
         self._schemas = {k: self._writer.register_msgdef(k, text) for k, text in rm.MSGDEFS.items()}
+        self._run = run
         self._gauge_names = tuple(run.gauge_names)
-        self._section_names = tuple(run.section_names)
         self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
         self._packer = rm.CloudPacker()
         now = time.time_ns()
@@ -138,6 +139,7 @@ class McapSink(Sink):
             "gauge_names": to_json(list(run.gauge_names)),
             "gauge_positions": to_json([list(g) for g in run.gauge_positions]),
             "section_names": to_json(list(run.section_names)),
+            "inflow_names": to_json(list(run.inflow_names)),
             "gauge_references": to_json(refs),
             "gauge_velocity_references": to_json(velocity_refs),
             "topics": to_json(self.topics),
@@ -168,7 +170,7 @@ class McapSink(Sink):
             self._put("gauges", rm.FLOAT32_MULTI_ARRAY, rm.gauges_dict(f["gauges"], self._gauge_names), t)
         for name in self.measured_fields:
             if name in f:
-                msg = rm.measured_dict(name, f[name], self._gauge_names, self._section_names)
+                msg = rm.measured_dict(name, f[name], self._run)
                 self._put(name, rm.FLOAT32_MULTI_ARRAY, msg, t)
         if "x" in f and self._cloud_due.due(t):
             c = rm.select(f, rm.type_mask(f["type"], p.cloud_types))

@@ -8,7 +8,9 @@ names measured data for a gauge, ``gauges/<name>/measured`` (sent once with
 ``gauge_velocity/<name>/<u|v>`` (depth-averaged) or ``gauge_surface_velocity/<name>/<u|v>``
 (Scalars, m/s; no value where the gauge is dry), and measured velocities, where the scene
 names them, under ``gauge_velocity_measured/<name>/<u|v>``; with ``discharge: true``,
-``sections/<name>`` (Scalars, m²/s per unit width in 2D, m³/s in 3D).  ``run/config`` and
+``sections/<name>`` (Scalars, m²/s per unit width in 2D, m³/s in 3D); with ``inflows:
+true``, ``inflows/<name>/discharge`` (Scalars, m²/s, m³/s) and ``inflows/<name>/volume``
+(the volume entered, m², m³).  ``run/config`` and
 ``run/summary`` hold the resolved config and the run summary as JSON text.  2D runs use the layout of
 :func:`~mpsframe.sinks.ros_messages.as_xyz` (x, vertical, 0) with a Y-up view.
 
@@ -28,7 +30,7 @@ import numpy as np
 from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
-from mpsframe.sinks.base import VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable
+from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable
 from mpsframe.sinks.registry import SINKS
 
 INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
@@ -123,6 +125,13 @@ class RerunWriter:
         self._time(t, step)
         for s, q in zip(names, np.asarray(values, float)):
             self.rec.log(f"sections/{entity_part(s)}", self.rr.Scalars(float(q)))
+
+    def log_inflows(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
+        """Each inflow's (discharge now, volume entered) row: m²/s and m² in 2D, m³/s and m³ in 3D."""
+        self._time(t, step)
+        for name, row in zip(names, np.asarray(values, float).reshape(len(names), -1)):
+            for column, value in zip(INFLOW_COLUMNS, row):
+                self.rec.log(f"inflows/{entity_part(name)}/{column}", self.rr.Scalars(float(value)))
 
     def _time(self, t: float, step: int | None) -> None:
         self.rec.set_time("sim_time", duration=float(t))
@@ -228,6 +237,7 @@ class RerunSink(Sink):
             self._w.log_velocity_references(run.gauge_velocity_references)
         self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
         self._section_names = tuple(run.section_names)
+        self._inflow_names = tuple(run.inflow_names)
 
     def write(self, frame: Frame) -> None:
         f = frame.fields
@@ -238,6 +248,8 @@ class RerunSink(Sink):
                 self._w.log_gauge_velocity(frame.t, frame.step, name, f[name])
         if "discharges" in self.measured_fields and "discharges" in f:
             self._w.log_discharges(frame.t, frame.step, f["discharges"], self._section_names)
+        if "inflows" in self.measured_fields and "inflows" in f:
+            self._w.log_inflows(frame.t, frame.step, f["inflows"], self._inflow_names)
         if "x" in f and self._cloud_due.due(frame.t):
             c = rm.select(f, rm.type_mask(f["type"], self.params.cloud_types))
             self._w.log_cloud(frame.t, frame.step, c["x"], c["v"], c["p"], c["type"])

@@ -6,6 +6,7 @@ every ``cloud_every_s`` of simulated time), ``/clock`` (every frame); for each l
 named in ``gauge_velocity``, ``<prefix>/gauge_velocity`` or
 ``<prefix>/gauge_surface_velocity`` (Float32MultiArray, (gauge, component), every
 frame); with ``discharge: true``, ``<prefix>/discharges`` (one value per section, every
+frame); with ``inflows: true``, ``<prefix>/inflows`` ((inflow, discharge/volume), every
 frame).  All stamps are the simulated time.
 
 rclpy is imported only in :meth:`Ros2Sink.open`, after :func:`ros_unavailable_reason`
@@ -186,10 +187,9 @@ class Ros2Sink(Sink):
             self._pubs["clock"] = node.create_publisher(Clock, self.topics["clock"], make_qos(p.qos.clock))
         self._measured_msgs = {}
         for name in self.measured_fields:
-            qos = p.qos.discharges if name == "discharges" else p.qos.gauge_velocity
-            self._pubs[name] = node.create_publisher(Float32MultiArray, self.topics[name], make_qos(qos))
+            self._pubs[name] = node.create_publisher(Float32MultiArray, self.topics[name], make_qos(p.qos.of(name)))
             msg = self._measured_msgs[name] = Float32MultiArray()
-            layout = rm.measured_layout(name, run.dim, run.gauge_names, run.section_names)
+            layout = rm.measured_layout(name, run)
             msg.layout.dim = [MultiArrayDimension(**d) for d in layout]
         self._gauge_names = tuple(run.gauge_names)
         self._gauge_msg = Float32MultiArray()

@@ -25,6 +25,11 @@ One layout, built once here and used by the ``ros2`` sink (rclpy messages), the
 - ``std_msgs/msg/Float32MultiArray`` discharges (only with ``discharge: true``): one
   volume flux per cross-section (m²/s per unit width in 2D, m³/s in 3D), labelled like
   the gauges with the section names; topic ``<prefix>/discharges``;
+- ``std_msgs/msg/Float32MultiArray`` inflows (only with ``inflows: true``): the (I, 2)
+  row-major array of each inflow's discharge now (m²/s per unit width in 2D, m³/s in
+  3D) and the volume entered through its face since the run's start (m², m³);
+  ``layout.dim`` is ``[{label: names, size: I, stride: 2 I}, {label:
+  "discharge,volume", size: 2, stride: 2}]``; topic ``<prefix>/inflows``;
 - ``rosgraph_msgs/msg/Clock``: the simulated time.
 
 Every stamp is the simulated time (s -> ``sec``/``nanosec``).  The ``.msg`` texts are
@@ -39,7 +44,7 @@ from typing import Any, Literal, Mapping, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from mpsframe.sinks.base import VELOCITY_COMPONENTS, VELOCITY_LAYER_FIELDS, SinkParams
+from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, VELOCITY_LAYER_FIELDS, RunInfo, SinkParams
 
 POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
 FLOAT32_MULTI_ARRAY = "std_msgs/msg/Float32MultiArray"
@@ -95,7 +100,13 @@ class TopicQos(BaseModel):
     gauges: QosParams = QosParams(depth=10)
     gauge_velocity: QosParams = QosParams(depth=10)
     discharges: QosParams = QosParams(depth=10)
+    inflows: QosParams = QosParams(depth=10)
     clock: QosParams = QosParams(depth=10)
+
+    def of(self, topic: str) -> QosParams:
+        """The QoS of a topic kind (``gauges``, ``particles``, ``clock`` or a measured field);
+        both gauge velocity layers share ``gauge_velocity``."""
+        return getattr(self, "gauge_velocity" if topic in VELOCITY_LAYER_FIELDS.values() else topic)
 
 
 class CloudParams(SinkParams):
@@ -118,6 +129,8 @@ class SeriesCloudParams(CloudParams):
     )
 
     discharge: bool = Field(False, description="also the discharge through scene.sections (m^2/s in 2D, m^3/s in 3D)")
+    inflows: bool = Field(False, description="also each of scene.inflows' discharge (m^2/s in 2D, m^3/s in 3D) and "
+                                             "the volume entered through it (m^2, m^3)")
 
     def velocity_fields(self) -> list[str]:
         """The frame fields of the chosen ``gauge_velocity`` layers, in the given order, once each."""
@@ -125,8 +138,8 @@ class SeriesCloudParams(CloudParams):
 
     def measured_fields(self) -> list[str]:
         """The measured frame fields (sinks/base.py) this sink writes besides the depths:
-        its gauge velocities, then ``discharges`` when asked for."""
-        return self.velocity_fields() + (["discharges"] if self.discharge else [])
+        its gauge velocities, then ``discharges`` and ``inflows`` when asked for."""
+        return self.velocity_fields() + (["discharges"] if self.discharge else []) + (["inflows"] if self.inflows else [])
 
 
 class TopicParams(SeriesCloudParams):
@@ -140,7 +153,7 @@ class TopicParams(SeriesCloudParams):
 
 def topic_names(params: TopicParams) -> dict[str, str]:
     """``{"gauges": ..., "particles": ..., "clock": ...}`` for a prefix, plus a topic
-    named after each measured field asked for (gauge velocities, discharges)."""
+    named after each measured field asked for (gauge velocities, discharges, inflows)."""
     prefix = "/" + params.topic_prefix.strip("/")
     prefix = "" if prefix == "/" else prefix
     names = {"gauges": f"{prefix}/gauges", "particles": f"{prefix}/particles", "clock": "/clock"}
@@ -271,32 +284,32 @@ def gauges_dict(values: np.ndarray, names: Sequence[str]) -> dict[str, Any]:
 
 def velocity_layout(names: Sequence[str], n_components: int) -> list[dict[str, Any]]:
     """The two ``layout.dim`` entries (as dicts) of a (G, C) gauge velocity array."""
-    g, c = len(names), n_components
-    return [{"label": gauge_label(names), "size": g, "stride": g * c},
-            {"label": ",".join(VELOCITY_COMPONENTS[:c]), "size": c, "stride": c}]
+    return table_layout(names, VELOCITY_COMPONENTS[:n_components])
 
 
-def measured_dict(field: str, values: np.ndarray, gauge_names: Sequence[str],
-                  section_names: Sequence[str]) -> dict[str, Any]:
-    """The Float32MultiArray dict of a measured field: a gauge velocity (gauge, component)
-    or the discharges (one per section)."""
+def measured_dict(field: str, values: np.ndarray, run: RunInfo) -> dict[str, Any]:
+    """The Float32MultiArray dict of a measured field, in :func:`measured_layout`, row-major."""
+    vals = np.asarray(values, np.float32)
+    return {"layout": {"dim": measured_layout(field, run), "data_offset": 0}, "data": vals.ravel().tolist()}
+
+
+def measured_layout(field: str, run: RunInfo) -> list[dict]:
+    """The ``layout.dim`` entries (as dicts) of a measured field's messages: a gauge
+    velocity (gauge, component), the discharges (one per section) or the inflows
+    (inflow, discharge/volume)."""
     if field == "discharges":
-        return gauges_dict(values, section_names)
-    return gauge_velocity_dict(values, gauge_names)
+        return names_layout(run.section_names)
+    if field == "inflows":
+        return table_layout(run.inflow_names, INFLOW_COLUMNS)
+    return velocity_layout(run.gauge_names, run.dim - 1)
 
 
-def measured_layout(field: str, dim: int, gauge_names: Sequence[str], section_names: Sequence[str]) -> list[dict]:
-    """The ``layout.dim`` entries (as dicts) of a measured field's messages."""
-    if field == "discharges":
-        return names_layout(section_names)
-    return velocity_layout(gauge_names, dim - 1)
-
-
-def gauge_velocity_dict(values: np.ndarray, names: Sequence[str]) -> dict[str, Any]:
-    """A (G, C) gauge velocity (m/s) as a Float32MultiArray dict, row-major."""
-    vals = np.asarray(values, np.float32).reshape(len(names), -1)
-    return {"layout": {"dim": velocity_layout(names, vals.shape[1]), "data_offset": 0},
-            "data": vals.ravel().tolist()}
+def table_layout(rows: Sequence[str], columns: Sequence[str]) -> list[dict[str, Any]]:
+    """The two ``layout.dim`` entries (as dicts) of a row-major (R, C) array labelled with
+    its row and column names."""
+    r, c = len(rows), len(columns)
+    return [{"label": gauge_label(rows), "size": r, "stride": r * c},
+            {"label": ",".join(columns), "size": c, "stride": c}]
 
 
 def clock_dict(t: float) -> dict[str, Any]:
@@ -328,11 +341,19 @@ def cloud_time(msg: Any) -> float:
 
 def decode_gauge_velocity(msg: Any) -> tuple[list[str], np.ndarray]:
     """``(gauge names, (G, C) velocity in m/s)`` of a decoded gauge velocity message."""
+    names, _, data = decode_table(msg)
+    return names, data
+
+
+def decode_table(msg: Any) -> tuple[list[str], list[str], np.ndarray]:
+    """``(row names, column names, (R, C) array)`` of a decoded two-dimensional
+    Float32MultiArray (:func:`table_layout`): a gauge velocity or the inflows."""
     dims = list(msg.layout.dim)
     data = np.asarray(msg.data, np.float64)
     if len(dims) != 2 or dims[0].size * dims[1].size != len(data):
-        raise ValueError(f"not a (gauge, component) array: {len(dims)} dimensions for {len(data)} values")
-    return _labels(dims[0].label, dims[0].size), data.reshape(dims[0].size, dims[1].size)
+        raise ValueError(f"not a (row, column) array: {len(dims)} dimensions for {len(data)} values")
+    return (_labels(dims[0].label, dims[0].size), dims[1].label.split(","),
+            data.reshape(dims[0].size, dims[1].size))
 
 
 def gauge_names_of(msg: Any) -> list[str]:

@@ -3,7 +3,8 @@ the fluid that enters is the volume of the hydrograph to one layer, the time ste
 the Courant limit of the water leaving the face, a step too long for the buffer stops
 the run naming the inflow, a stopped run resumes to the uninterrupted run's state, a
 face along -x (2D) or +-y (3D) feeds its own side, two inflows keep their own
-buffers and volumes, and water that runs back over the buffer is named in the summary."""
+buffers and volumes (as the frame field ``inflows`` and ``inflows.csv`` record them), and
+water that runs back over the buffer is named in the summary."""
 from __future__ import annotations
 
 import numpy as np
@@ -11,12 +12,14 @@ import pytest
 
 import inflow_scenes
 from mpsframe.assembly import rundir
+from mpsframe.assembly.inflows import inflow_record
 from mpsframe.assembly.pipeline import StepFailure, build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.assembly.resume import load_resume_point
 from mpsframe.assembly.run import run_simulation
 
 L0 = 0.02
+L0_JUNCTION = 0.025  # the l0 of _turned_channel
 HYDROGRAPH = [[0.0, 0.0], [0.3, 0.08], [0.6, 0.02]]  # m^2/s: up to 0.8 m/s through the 0.1 m face
 
 
@@ -80,12 +83,17 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(split / rundir.FINAL_STATE_FILE) as b:
         for key in ("x", "v", "p", "type", "inflow"):
             np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
+    # the inflow record (added on its own) continues across the stop: the same rows, in order
+    whole_rows = (tmp_path / "whole" / "inflows.csv").read_text().splitlines()
+    assert (split / "inflows.csv").read_text().splitlines() == whole_rows
+    assert whole_rows[0] == "t_s,inlet_q_m2ps,inlet_volume_m2" and len(whole_rows) == 1 + 16  # every 0.02 s
+    assert [float(c) for c in whole_rows[-1].split(",")] == pytest.approx([0.3, 0.08, 30 * L0**2])
 
 
 def _turned_channel(direction: str) -> dict:
     """A short dry channel fed along ``direction`` (-x in 2D; +y or -y in 3D, 0.2 m wide
     across x) through a face 0.1 m deep at 0.5 m/s, its face 1 m from the far end."""
-    l0 = 0.025
+    l0 = L0_JUNCTION
     if direction == "-x":
         return {"scene": {"name": "turned", "dimension": 2,
                           "domain": {"min": [0.0, 0.0], "max": [1.1, 0.6], "remove_outside": True},
@@ -153,6 +161,10 @@ def test_two_inflows_keep_their_own_buffers_and_volumes(tmp_path):
     for k, (f, b) in enumerate(zip(sim.res.config.scene.inflows, (main, side)), start=1):
         assert abs(entered[k] * b.l0**3 - volume(f, b)) <= b.area * b.l0  # to one layer
     assert entered[1] > entered[2] > 0 and sum(entered.values()) == sim.injected
+    # the frame field ``inflows``: each face's rate now and its own volume, counted independently here
+    record = inflow_record(sim)
+    assert record[:, 0] == pytest.approx([0.5 * main.area, 0.3 * side.area], rel=1e-12)
+    assert record[:, 1] == pytest.approx([entered[1] * L0_JUNCTION**3, entered[2] * L0_JUNCTION**3], rel=1e-12)
     assert int((sim.state["type"] == 0).sum()) + sim.removed == sim.injected
 
 

@@ -1,7 +1,8 @@
 """Measured fields on the recorded topic sinks (mcap, rerun, export): gauge velocities
 in their (gauge, component) layout, with dry gauges (nan) and the measured velocities
-beside them, and the discharges through the sections, labelled with their names; each
-as the solver handed it over, and only when asked for."""
+beside them, the discharges through the sections, labelled with their names, and the
+inflows in their (inflow, discharge/volume) layout; each as the solver handed it over,
+and only when asked for."""
 from __future__ import annotations
 
 import json
@@ -33,12 +34,16 @@ def _mcap_messages(path):
 
 
 def test_topic_names_follow_the_layers():
-    params = rm.TopicParams(topic_prefix="/lab/", gauge_velocity=["surface", "depth_mean", "surface"], discharge=True)
-    assert params.measured_fields() == ["gauge_surface_velocity", "gauge_velocity", "discharges"]
+    params = rm.TopicParams(topic_prefix="/lab/", gauge_velocity=["surface", "depth_mean", "surface"], discharge=True,
+                            inflows=True)
+    assert params.measured_fields() == ["gauge_surface_velocity", "gauge_velocity", "discharges", "inflows"]
     names = rm.topic_names(params)
     assert names["gauge_velocity"] == "/lab/gauge_velocity"
     assert names["gauge_surface_velocity"] == "/lab/gauge_surface_velocity"
     assert names["discharges"] == "/lab/discharges"
+    assert names["inflows"] == "/lab/inflows"
+    qos = rm.TopicQos(inflows={"depth": 3}, gauge_velocity={"depth": 7})
+    assert (qos.of("inflows").depth, qos.of("gauge_surface_velocity").depth, qos.of("discharges").depth) == (3, 7, 10)
     assert set(rm.topic_names(rm.TopicParams())) == {"gauges", "particles", "clock"}  # none unless asked
 
 
@@ -78,7 +83,7 @@ def test_mcap_without_the_option_has_no_velocity_topic(tmp_path):
     S.drive(sink, _run(tmp_path, 3), [S.frame(i, 500, 3) for i in range(2)])
     msgs, meta = _mcap_messages(tmp_path / "run.mcap")
     assert {t for t, _ in msgs} == {"/clock", "/mpsframe/gauges", "/mpsframe/particles"}
-    assert not sink.fields_wanted() & {"discharges"}
+    assert not sink.fields_wanted() & {"discharges", "inflows"}
     assert json.loads(meta["mpsframe.run"]["gauge_velocity_references"]) == {}
 
 
@@ -158,3 +163,47 @@ def test_rerun_and_export_carry_the_discharges(tmp_path, capsys):
             np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")],
                                        [dtype(f.fields["discharges"][j]) for f in frames], rtol=1e-7)
             np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
+
+
+def test_mcap_records_the_inflows_by_name_and_column(tmp_path):
+    pytest.importorskip("mcap_ros2")
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    frames = [S.frame(i, 500, 3) for i in range(3)]
+    sink = McapSink(McapParams(inflows=True))
+    assert "inflows" in sink.fields_wanted() and "discharges" not in sink.fields_wanted()
+    S.drive(sink, _run(tmp_path, 3), frames)
+    msgs, meta = _mcap_messages(tmp_path / "run.mcap")
+    got = [d for t, d in msgs if t == "/mpsframe/inflows"]
+    assert len(got) == 3
+    for fr, d in zip(frames, got):
+        assert [(x.label, x.size, x.stride) for x in d.layout.dim] == [("river,tributary", 2, 4),
+                                                                      ("discharge,volume", 2, 2)]
+        names, columns, rows = rm.decode_table(d)
+        assert (names, columns) == (list(S.INFLOWS), ["discharge", "volume"])
+        np.testing.assert_array_equal(rows, fr.fields["inflows"].astype(np.float32))
+    assert json.loads(meta["mpsframe.run"]["inflow_names"]) == list(S.INFLOWS)
+
+
+def test_rerun_and_export_carry_the_inflows(tmp_path, capsys):
+    pytest.importorskip("rerun")
+    pytest.importorskip("mcap_ros2")
+    from mpsframe.sinks.cli_commands import main
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+    from mpsframe.sinks.rerun_sink import RerunParams, RerunSink
+
+    frames = [S.frame(i, 500, 2) for i in range(4)]
+    S.drive(RerunSink(RerunParams(inflows=True)), _run(tmp_path, 2), frames)
+    S.drive(McapSink(McapParams(inflows=True)), _run(tmp_path, 2), frames)
+    out = tmp_path / "out.rrd"
+    assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(out)]) == 0
+    assert "4 inflow samples" in capsys.readouterr().out
+    for path, dtype in ((tmp_path / "run.rrd", np.float64), (out, np.float32)):  # the CDR message is float32
+        ent = read_rrd(path)
+        assert not any(e.startswith("/sections") for e in ent)  # discharges were not asked for
+        for j, name in enumerate(S.INFLOWS):
+            for c, column_name in enumerate(("discharge", "volume")):
+                batches = ent[f"/inflows/{name}/{column_name}"]
+                np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")],
+                                           [dtype(f.fields["inflows"][j, c]) for f in frames], rtol=1e-7)
+                np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)

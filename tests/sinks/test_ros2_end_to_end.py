@@ -1,6 +1,7 @@
 """`mpsframe run` publishing on ROS 2, received by a subscriber in another process: the
-decoded cloud, gauges, gauge velocities and discharges equal the solver's own arrays at
-the same simulation time (the run's npz snapshots and CSV series), and /clock advances."""
+decoded cloud, gauges, gauge velocities, discharges and inflows equal the solver's own
+arrays at the same simulation time (the run's npz snapshots and CSV series), and /clock
+advances."""
 from __future__ import annotations
 
 import csv
@@ -11,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
+import inflow_scenes
 
 from mpsframe.sinks.ros2 import ros_unavailable_reason
 
@@ -115,3 +118,38 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
     for msg, t in zip(discharges, clock_t):
         assert rm.gauge_names_of(msg) == ["middle"]
         np.testing.assert_allclose(msg.data, [float(rows[round(float(t), 6)]["middle_q_m2ps"])], rtol=1e-6, atol=1e-9)
+
+
+def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_path):
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Float32MultiArray
+
+    from mpsframe.sinks import ros_messages as rm
+
+    n_frames = 11  # t = 0, 0.02, ..., 0.2
+    lst = listener({"/mpsframe/inflows": (rm.FLOAT32_MULTI_ARRAY, n_frames),  # the sink waits for all its topics
+                    "/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, n_frames),
+                    "/mpsframe/particles": (rm.POINTCLOUD2, n_frames)}, timeout_s=90)
+    cfg = inflow_scenes.channel(2, 0.025, velocity=0.5, end_time=0.2)
+    cfg["outputs"] = [{"type": "ros2", "every_s": 0.02, "wait_for_subscribers_s": 20, "drop_policy": "block",
+                       "inflows": True, "clock": False},
+                      {"type": "inflow_csv", "every_s": 0.02, "digits": 9}]
+    path = inflow_scenes.write(tmp_path / "inflow.yaml", cfg)
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "mpsframe.cli", "run", str(path), "--out", str(out), "--no-progress"],
+                          cwd=REPO, env=subprocess_env(ros_env), capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    res = lst.result(timeout_s=120)
+    assert not res["timed_out"], "the subscriber did not receive every message"
+    msgs = [deserialize_message(data, Float32MultiArray) for topic, _, data in res["messages"]
+            if topic == "/mpsframe/inflows"]
+    with open(out / "inflows.csv") as fh:
+        rows = [[float(c) for c in r] for r in list(csv.reader(fh))[1:]]
+    assert len(msgs) == len(rows) == n_frames
+    for msg, row in zip(msgs, rows):
+        names, columns, values = rm.decode_table(msg)
+        assert (names, columns) == (["inlet"], ["discharge", "volume"])
+        np.testing.assert_allclose(values[0], row[1:], rtol=1e-6, atol=1e-12)
+        assert values[0, 0] == pytest.approx(0.5 * 0.1, rel=1e-6)  # 0.5 m/s through the 0.1 m face
+    volumes = [rm.decode_table(m)[2][0, 1] for m in msgs]
+    assert volumes[0] == 0.0 and volumes[-1] == pytest.approx(0.01, rel=1e-6)  # 0.05 m^2/s for 0.2 s: 4 layers
