@@ -11,11 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mpsframe.config.models import Scene
-from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.report import figures
 from mpsframe.report.document import ReportDocument
 from mpsframe.report.gauge_section import until
+from mpsframe.report.inflow_faces import fed_faces
 
 
 @dataclass(frozen=True)
@@ -49,11 +48,7 @@ def prescribed_inflows(config: dict, end_time: float | None, samples: int = 2001
     to ``end_time`` (s) and at every breakpoint of a hydrograph."""
     if not (config.get("scene") or {}).get("inflows") or not end_time:
         return []
-    scene = Scene.model_validate(config["scene"])
-    num = config.get("numerics") or {}
-    l0 = float(num["l0"])
-    buffers = build_inflow_buffers(scene, l0, int(num.get("wall_layers") or 1), int(num.get("dummy_layers") or 0),
-                                   float(num.get("wall_clearance", 0.3)) * l0)
+    scene, buffers = fed_faces(config)
     out = []
     for f, b in zip(scene.inflows, buffers):
         t = np.linspace(0.0, end_time, samples)

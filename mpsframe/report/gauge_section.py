@@ -8,10 +8,10 @@ import csv
 import numpy as np
 
 from mpsframe import references
-from mpsframe.config.models import Scene
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.report import figures, shallow_water
 from mpsframe.report.document import ReportDocument
+from mpsframe.report.inflow_faces import fed_faces
 from mpsframe.report.metrics import GaugeMetrics, clock_offset, compare_gauge, write_metrics_csv
 
 
@@ -183,13 +183,13 @@ def _shallow_water_gauges(rep: ReportDocument, names: list[str]):
     if swe is None:
         return None
     try:
-        scene = Scene.model_validate(run.config.get("scene") or {})
+        scene, faces = fed_faces(run.config)
         gravity = (run.config.get("physics") or {}).get("gravity") or [0.0] * (scene.dimension - 1) + [-9.8]
         friction = ((run.config.get("numerics") or {}).get("stages") or {}).get("friction") or {}
         n = swe.manning
         if n is None:  # the run's own bed friction, if it had Manning's
             n = float(friction.get("n", 0.0)) if friction.get("type") == "manning" else 0.0
-        grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m)
+        grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m, [b.area for b in faces] if faces else None)
     except (ValueError, TypeError) as exc:
         rep.log(f"note: no shallow-water reference: {exc}")
         return None

@@ -87,12 +87,14 @@ def channel(x: np.ndarray, bed: np.ndarray, depth: np.ndarray) -> PlanGrid:
                     drain=np.zeros(shape, bool))
 
 
-def grid_from_scene(scene, gravity, dx: float) -> PlanGrid:
+def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
     """The plan of a scene (a validated ``scene:`` section) on cells of width ``dx`` (m),
     one ring of cells beyond its domain: the bed of each column is the lowest point above
     the solids (to 1e-6 m), a column solid to the domain's top is a wall, and the fluid
     boxes stand at their tops wherever the bed is below.  ``gravity`` (m/s^2) must point
-    down the last axis."""
+    down the last axis.  ``inflow_areas``: per inflow, the face area (m^2, m in a
+    channel) its water entered through in the particle run (report/inflow_faces.py); by
+    default the face's geometric extent."""
     gravity = np.asarray(gravity, float)
     if np.any(gravity[:-1] != 0) or gravity[-1] >= 0:
         raise ValueError(f"needs gravity along the last axis, pointing down (physics.gravity is {gravity.tolist()})")
@@ -133,10 +135,10 @@ def grid_from_scene(scene, gravity, dx: float) -> PlanGrid:
     wall |= outside & ~drain
     r = lambda a: a.reshape(shape)  # noqa: E731
     sources = []
-    for f in scene.inflows:
+    for k, f in enumerate(scene.inflows):
         behind, cells, weights = _inflow_cells(f, cols, axes, wall | drain, plan)
         wall |= behind
-        across = np.prod(np.subtract(f.max, f.min))  # m^2 (m in a channel): the face's area
+        across = np.prod(np.subtract(f.max, f.min)) if inflow_areas is None else inflow_areas[k]  # m^2 (m in 2D)
         normal = [0.0, 0.0]
         normal[f.axis] = f.sign
         sources.append(InflowSource(tuple(np.unravel_index(cells, shape)), weights,
