@@ -10,7 +10,9 @@ added at the back.  The buffer's place is a function of the volume entered alone
 (``travelled_by``), so a resumed run puts it back where it was.  Water that rises above
 the face downstream runs back over the buffer; each step a layer enters, the fluid more
 than l0 behind the face (over its extent) is counted, and the run's summary names the
-largest count (``Simulation.backflow``).
+largest count (``Simulation.backflow``).  With entry 'critical' only the crossing
+layer's rows below the critical depth of the rate at t + dt enter; its rows above go
+round to the back of the buffer, and only the entering rows are added there.
 """
 from __future__ import annotations
 
@@ -32,22 +34,31 @@ def inflow_speeds(sim, t: float) -> float:
     best = 0.0
     for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows):
         if b.per_layer:
-            best = max(best, f.rate_at(t, b.area) / b.area)
+            rate = f.rate_at(t, b.area)
+            best = max(best, rate / b.entry_area(rate))
     return best
 
 
 def inflow_record(sim) -> np.ndarray:
     """(I, 2) per inflow of the scene at ``sim.t``: the discharge it feeds (m²/s per unit
     width in 2D, m³/s in 3D) and the volume that has entered through its face since
-    ``run.start_time`` (m², m³): the whole layers that crossed it, l0^D a particle, so the
-    volumes sum to ``sim.injected`` l0^D (the frame field ``inflows``, sinks/base.py)."""
+    ``run.start_time`` (m², m³): the particles that crossed it, l0^D each, so the volumes
+    sum to ``sim.injected`` l0^D (the frame field ``inflows``, sinks/base.py)."""
     cfg = sim.res.config
     out = np.zeros((len(cfg.scene.inflows), 2))
     for k, (f, b) in enumerate(zip(cfg.scene.inflows, sim.particles.inflows)):
         if b.per_layer:
-            layers = b.wraps(travelled_by(f, b, cfg.run.start_time), travelled_by(f, b, sim.t))
-            out[k] = f.rate_at(sim.t, b.area), layers * b.per_layer * b.l0 ** sim.state.dim
+            out[k] = f.rate_at(sim.t, b.area), sim.entered.get(b.name, 0) * b.l0 ** sim.state.dim
     return out
+
+
+def entered_by_layers(sim) -> dict[str, int]:
+    """Per inflow with entry 'face', the particles its whole layers brought from
+    ``run.start_time`` to ``sim.t``: what ``sim.entered`` holds, for a saved run that
+    did not record it."""
+    cfg = sim.res.config
+    return {b.name: b.wraps(travelled_by(f, b, cfg.run.start_time), travelled_by(f, b, sim.t)) * b.per_layer
+            for f, b in zip(cfg.scene.inflows, sim.particles.inflows) if b.per_layer and not b.critical}
 
 
 def inflow_phase(sim) -> Callable[[float], None]:
@@ -77,11 +88,14 @@ def inflow_phase(sim) -> Callable[[float], None]:
             s0 = b.sign * x[own, b.axis]
             front1 = b.front(d1)
             k = np.rint((front1 - (s0 + advance)) / b.l0)  # layer number at t1, counted from the front
-            entering = k < 0
-            wraps, odd = divmod(int(entering.sum()), b.per_layer)
+            crossing = k < 0
+            wraps, odd = divmod(int(crossing.sum()), b.per_layer)
             if odd or not np.array_equal(np.unique(k), np.arange(-wraps, b.layers - wraps)):
                 raise InflowFailure(f"inflow '{b.name}': its buffer is no longer whole layers "
-                                    f"({int(entering.sum())} particles crossing the face, {b.per_layer} per layer)")
+                                    f"({int(crossing.sum())} particles crossing the face, {b.per_layer} per layer)")
+            rows = b.entry_rows(f.rate_at(t1, b.area))
+            entering = crossing & (b.row_of(x[own]) < rows)
+            k = np.where(crossing & ~entering, k + b.layers, k)  # the rows above go round to the back
             # the buffer snapped onto its lattice at t1; entering layers stay at t0 (the step moves them)
             x[own, b.axis] = b.sign * (front1 - k * b.l0 - np.where(entering, advance, 0.0))
             v[own] = speed * b.normal
@@ -96,10 +110,11 @@ def inflow_phase(sim) -> Callable[[float], None]:
             gone = own[entering]
             st["inflow"][gone] = 0
             st["normal"][gone] = 0.0
-            new_x, new_type, new_depth = b.particles(d1, first=b.layers - wraps, count=wraps)
+            new_x, new_type, new_depth = b.particles(d1, first=b.layers - wraps, count=wraps, below_row=rows)
             st.append(len(new_x), {"x": new_x, "v": speed * b.normal, "type": new_type, "depth": new_depth,
                                    "normal": b.normal, "inflow": b.number})
             sim.injected += len(gone)
+            sim.entered[b.name] = sim.entered.get(b.name, 0) + len(gone)
             behind = count_behind(st, b)
             if behind > sim.backflow.get(b.name, 0):
                 sim.backflow[b.name] = behind

@@ -101,9 +101,12 @@ def inflow_lines(scene, buffers, t0: float, t1: float) -> list[str]:
             rate = f"{f.velocity:g} m/s = {f.rate_at(0.0, area):.4g} {unit}"
         elif isinstance(f.discharge, list):
             peak = max(q for _, q in f.discharge)
-            rate = f"hydrograph of {len(f.discharge)} points, peak {peak:.4g} {unit} ({peak / area:.3g} m/s)"
+            rate = f"hydrograph of {len(f.discharge)} points, peak {peak:.4g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
         else:
-            rate = f"{f.discharge:g} {unit} ({f.discharge / area:.3g} m/s)"
+            rate = f"{f.discharge:g} {unit} ({f.discharge / b.entry_area(f.discharge):.3g} m/s)"
+        if b.critical:
+            top = max(q for _, q in f.discharge) if isinstance(f.discharge, list) else f.discharge
+            rate += f", entering at its critical depth: up to {b.entry_rows(top)} of the face's {b.row_count} rows"
         entered = f.volume_by(t1, area) - f.volume_by(t0, area)
         per = b.l0 ** d
         out.append(f"inflow     {f.name}: {'xyz'[f.axis]} = {f.at:g} m along {f.direction}, {b.per_layer} particles a "
@@ -164,11 +167,11 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append("outputs")
     gi = cfg.run.gauge_interval
     for implied in implied_sinks(cfg, res.sinks):
-        why = "gauges" if implied.name == "gauges_csv" else "sections"
+        why = {"gauges_csv": "gauges", "discharge_csv": "sections", "inflow_csv": "inflows"}[implied.name]
         lines.append(f"  {implied.name} (added because the scene has {why})  every {gi:g} s of simulated time")
     for s in res.sinks:
         lines.append(f"  {s.name:<14} {schedule_text(s.params, gi)}; {_fmt_params(s.params)}   [{SINKS.origin_of(s.name)}]")
-    if not res.sinks and not sc.gauges and not sc.sections:
+    if not res.sinks and not sc.gauges and not sc.sections and not sc.inflows:
         lines.append("  none (only config.resolved.yaml, final_state.npz and summary.json are written)")
     lines.append("")
     mem = memory_estimate(sim)

@@ -147,6 +147,7 @@ class Simulation:
     compile_time_s: float = 0.0
     removed: int = 0  # fluid particles removed through an open domain boundary
     injected: int = 0  # fluid particles that entered through the inflows
+    entered: dict[str, int] = field(default_factory=dict)  # the same, per inflow
     # per inflow, the most fluid particles seen more than l0 behind its face (water that rose
     # above the face and ran back over the buffer; assembly/inflows.py)
     backflow: dict[str, int] = field(default_factory=dict)
@@ -209,7 +210,7 @@ def build_simulation(res: Resolved) -> Simulation:
     kernel = res.stages["kernel"].build(scene_context(res))
     ctx = scene_context(res, kernel)
     particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0,
-                                start_time=cfg.run.start_time)
+                                start_time=cfg.run.start_time, gravity=-float(cfg.physics.gravity[-1]))
     state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal, particles.depth)
     if particles.gate is not None:
         state.arrays["gate"] = particles.gate
@@ -217,6 +218,7 @@ def build_simulation(res: Resolved) -> Simulation:
     if particles.inflow is not None:
         state.arrays["inflow"] = particles.inflow
     sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
+    sim.entered = {f.name: 0 for f in cfg.scene.inflows}
     sim.phases = _assemble_phases(sim)
     for ph in sim.phases:
         state.ensure(f for f in ph.reads + ph.writes if f not in state)

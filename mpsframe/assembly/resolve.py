@@ -93,7 +93,13 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
     this l0, or whose face is closer than l0 to the domain's end behind it: the fluid
     that has just crossed the face may stand up to half a spacing behind it."""
     n = cfg.numerics
-    buffers = build_inflow_buffers(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0)
+    g = [float(c) for c in cfg.physics.gravity]
+    for k, f in enumerate(cfg.scene.inflows):
+        if f.entry == "critical" and (any(g[:-1]) or g[-1] >= 0):
+            raise ConfigError(f"invalid config: {format_location(('scene', 'inflows', k, 'entry'), lines, source)}: "
+                              f"inflow '{f.name}' enters at its critical depth, which needs gravity along the last "
+                              f"axis, pointing down (physics.gravity is {g}); use entry 'face'.")
+    buffers = build_inflow_buffers(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0, -g[-1])
     dom = cfg.scene.domain
     for k, (f, b) in enumerate(zip(cfg.scene.inflows, buffers)):
         where = format_location(("scene", "inflows", k), lines, source)

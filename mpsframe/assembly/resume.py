@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from mpsframe.assembly import rundir
+from mpsframe.assembly.inflows import entered_by_layers
 from mpsframe.assembly.pipeline import Simulation, SolverStats
 from mpsframe.core.fields import allocate
 from mpsframe.geometry.inflow import travelled_by
@@ -118,6 +119,9 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
     sim.t, sim.step_index = point.t, point.step
     sim.removed = int(point.previous.get("removed_particles", 0) or 0)
     sim.injected = int(point.previous.get("injected_particles", 0) or 0)
+    saved_counts = point.previous.get("inflow_particles")
+    sim.entered = ({k: int(v) for k, v in saved_counts.items()} if saved_counts is not None
+                   else entered_by_layers(sim))  # a run saved before the per-inflow count
     sim.backflow.update({k: int(v) for k, v in (point.previous.get("inflow_backflow") or {}).items()})
     sim.skin_rebuilds = int(point.previous.get("skin_rebuilds", 0) or 0)
     sim.timers.update(point.previous.get("phase_time_s") or {})

@@ -117,6 +117,9 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "particles_total": n,
         "removed_particles": sim.removed if sim else 0,
         "injected_particles": sim.injected if sim else 0,
+        # per inflow: the particles that entered through it
+        "inflow_particles": ({name: sim.entered.get(name, 0) for name in (f.name for f in cfg.scene.inflows)}
+                             if sim else {}),
         # per inflow: the most fluid particles seen behind its face (0: none ran back)
         "inflow_backflow": ({name: sim.backflow.get(name, 0) for name in (f.name for f in cfg.scene.inflows)}
                             if sim else {}),

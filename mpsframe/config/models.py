@@ -143,11 +143,17 @@ class Inflow(Strict):
     velocity: float | None = Field(None, ge=0, description="speed of the water through the face, m/s")
     discharge: float | list[Annotated[list[float], Field(min_length=2, max_length=2)]] | None = Field(
         None, description="water through the face: m^3/s (3D) or m^2/s (2D), a constant or [[t, Q], ...]")
+    entry: Literal["face", "critical"] = Field(
+        "face", description="face: through the whole face; critical: through its lowest rows, the critical depth "
+                            "of the discharge (needs discharge)")
 
     @model_validator(mode="after")
     def _one_rate(self):
         if (self.velocity is None) == (self.discharge is None):
             raise ValueError(f"inflow '{self.name}' needs exactly one of velocity (m/s) or discharge")
+        if self.entry == "critical" and self.velocity is not None:
+            raise ValueError(f"inflow '{self.name}': entry 'critical' sets the speed from the discharge; give "
+                             "discharge instead of velocity, or entry 'face'")
         if len(self.min) != len(self.max):
             raise ValueError(f"inflow '{self.name}': min and max need the same number of coordinates")
         if any(a >= b for a, b in zip(self.min, self.max)):
@@ -183,6 +189,10 @@ class Inflow(Strict):
             return float(self.discharge)
         ts, qs = zip(*self.discharge)
         return float(np.interp(t, ts, qs))
+
+    def knots(self) -> list[float]:
+        """Times (s) where the hydrograph's rate changes slope (none for a constant)."""
+        return [float(p[0]) for p in self.discharge] if isinstance(self.discharge, list) else []
 
     def volume_by(self, t: float, area: float) -> float:
         """Volume (m^3; m^2 in 2D) that has entered from t = 0 to ``t`` (s): the exact

@@ -14,6 +14,13 @@ solid surface lies l0/2 beyond its first wall layer.  When ``travelled`` passes 
 multiple of l0 (less l0/2) the front layer crosses the face: it becomes fluid and a
 new layer is added at the back (mpsframe/assembly/inflows.py).  So every particle
 that enters carries l0^D of volume, and the volume entered is exact to one layer.
+
+With ``entry: critical`` only the layer's lowest rows enter: as many as the critical
+depth h_c = (q^2/g)^(1/3) of the discharge q per unit width fills (at least one).  The
+rows above stay walls and go round to the back of the buffer.  The piston then moves
+at Q over the entering rows' area, so ``travelled`` is the integral of Q / A(Q), A
+constant between the times the hydrograph crosses a row's threshold
+q_k = sqrt(g (k l0)^3) (``travelled_by``).
 """
 from __future__ import annotations
 
@@ -41,6 +48,47 @@ class InflowBuffer:
     layers: int
     wall_layers: int  # the first this many layers are wall particles, the rest dummies
     l0: float
+    critical: bool = False  # entry 'critical': only the rows the critical depth fills enter
+    gravity: float = 0.0  # |g| (m/s^2), for the critical depth
+
+    @property
+    def rows(self) -> np.ndarray:
+        """(M,) row of each point of a layer, 0 for the face's lowest."""
+        return self.row_of(self.across)
+
+    def row_of(self, p: np.ndarray) -> np.ndarray:
+        """Row (0 = the face's lowest) of points (N, D) standing on the buffer's lattice."""
+        up = self.across.shape[1] - 1
+        return np.rint((p[:, up] - self.across[:, up].min()) / self.l0).astype(np.int64)
+
+    @property
+    def row_count(self) -> int:
+        """Rows of lattice points on the face."""
+        return int(self.rows.max()) + 1 if self.per_layer else 0
+
+    def entry_rows(self, rate: float) -> int:
+        """Rows, from the lowest, that the water enters through at discharge ``rate`` (m^2/s
+        in 2D, m^3/s in 3D): all for entry 'face'; for 'critical' the ceiling of h_c / l0
+        (at least 1), q = rate over the lowest row's width."""
+        rows = self.rows
+        top = self.row_count
+        if not self.critical or not rows.size:
+            return top
+        width = np.count_nonzero(rows == 0) * self.l0 ** (self.across.shape[1] - 2)  # m (1 in 2D)
+        h_c = ((rate / width) ** 2 / self.gravity) ** (1.0 / 3.0)
+        return int(min(max(math.ceil(h_c / self.l0 - TIE), 1), top))
+
+    def entry_area(self, rate: float) -> float:
+        """Area (m^2 in 3D, m in 2D) the water enters through at discharge ``rate``."""
+        return int(np.count_nonzero(self.rows < self.entry_rows(rate))) * self.l0 ** (self.across.shape[1] - 1)
+
+    def row_thresholds(self) -> np.ndarray:
+        """Discharges (m^2/s, m^3/s) at which entry 'critical' opens its k-th row above the
+        first, k = 1 ..: where h_c = k l0."""
+        rows = self.rows
+        width = np.count_nonzero(rows == 0) * self.l0 ** (self.across.shape[1] - 2)
+        k = np.arange(1, max(self.row_count, 1))
+        return width * np.sqrt(self.gravity * (k * self.l0) ** 3)
 
     @property
     def normal(self) -> np.ndarray:
@@ -88,16 +136,18 @@ class InflowBuffer:
         pts[:, self.axis] = self.sign * s
         return pts
 
-    def particles(self, travelled: float, first: int = 0, count: int | None = None):
+    def particles(self, travelled: float, first: int = 0, count: int | None = None, below_row: int | None = None):
         """(x, type, depth) of layers ``first`` .. ``first + count - 1`` (k counted from the
-        front) after the buffer has travelled ``travelled`` (m); type 1 wall, 2 dummy; depth
-        (m) below the buffer's moving surface."""
+        front) after the buffer has travelled ``travelled`` (m), only their rows below
+        ``below_row`` if given; type 1 wall, 2 dummy; depth (m) below the buffer's moving
+        surface."""
         count = self.layers - first if count is None else count
         front = self.front(travelled)
         ks = np.arange(first, first + count)
-        x = np.concatenate([self.layer_points(front - k * self.l0) for k in ks]) if count else \
+        keep = np.ones(self.per_layer, bool) if below_row is None else self.rows < below_row
+        x = np.concatenate([self.layer_points(front - k * self.l0)[keep] for k in ks]) if count else \
             np.zeros((0, self.across.shape[1]))
-        k_of = np.repeat(ks, self.per_layer)
+        k_of = np.repeat(ks, int(keep.sum()))
         return x, layer_types(k_of, self.wall_layers), (k_of + 0.5) * self.l0
 
 
@@ -107,10 +157,13 @@ def layer_types(k: np.ndarray, wall_layers: int) -> np.ndarray:
 
 
 def build_inflow_buffers(scene: Scene, l0: float, wall_layers: int, dummy_layers: int,
-                         clearance: float = 0.0) -> list[InflowBuffer]:
+                         clearance: float = 0.0, gravity: float | None = None) -> list[InflowBuffer]:
     """The buffer of every inflow of ``scene`` at spacing ``l0`` (m): its cross-section is
     the face's lattice centres, half-open [min, max) as the fluid blocks fill, outside
-    every solid by ``clearance`` (m) at the front layer."""
+    every solid by ``clearance`` (m) at the front layer.  ``gravity``: |g| (m/s^2), needed
+    by an inflow with entry 'critical'."""
+    if gravity is None and any(f.entry == "critical" for f in scene.inflows):
+        raise ValueError("an inflow with entry 'critical' needs the gravity (build_inflow_buffers(gravity=...))")
     d = scene.dimension
     out = []
     for k, f in enumerate(scene.inflows):
@@ -128,16 +181,31 @@ def build_inflow_buffers(scene: Scene, l0: float, wall_layers: int, dummy_layers
         probe[:, f.axis] = f.sign * (f.sign * f.at - 0.5 * l0)
         free = scene_distance(scene.solids, probe) >= clearance - TIE * l0 if scene.solids else np.ones(len(pts), bool)
         out.append(InflowBuffer(k + 1, f.name, f.axis, f.sign, f.sign * f.at, np.ascontiguousarray(pts[free]),
-                                wall_layers + dummy_layers, wall_layers, l0))
+                                wall_layers + dummy_layers, wall_layers, l0, f.entry == "critical",
+                                float(gravity or 0.0)))
     return out
 
 
 def travelled_by(inflow: Inflow, buffer: InflowBuffer, t: float) -> float:
     """Distance (m) the buffer of ``inflow`` has moved by time ``t`` (s): the volume
-    entered over the face's lattice area."""
+    entered over the face's lattice area; with entry 'critical' the integral of the rate
+    over the entering rows' area, piecewise between the times that area changes."""
     if buffer.per_layer == 0:
         return 0.0
-    return inflow.volume_by(t, buffer.area) / buffer.area
+    if not buffer.critical:
+        return inflow.volume_by(t, buffer.area) / buffer.area
+    times = {0.0, t}
+    q = inflow.discharge if isinstance(inflow.discharge, list) else [[0.0, inflow.discharge]]
+    thresholds = buffer.row_thresholds()
+    for (ta, qa), (tb, qb) in zip(q, q[1:]):
+        times.update(ta + (qk - qa) / (qb - qa) * (tb - ta) for qk in thresholds if min(qa, qb) < qk < max(qa, qb))
+    times.update(inflow.knots())
+    cuts = sorted(c for c in times if 0.0 <= c <= t)
+    total = 0.0
+    for a, b in zip(cuts, cuts[1:]):
+        area = buffer.entry_area(inflow.rate_at(0.5 * (a + b), buffer.area))
+        total += (inflow.volume_by(b, buffer.area) - inflow.volume_by(a, buffer.area)) / area
+    return total
 
 
 def inside_buffers(buffers: list[InflowBuffer], p: np.ndarray) -> np.ndarray:

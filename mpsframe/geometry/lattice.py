@@ -88,10 +88,11 @@ def snap_ties(dist: np.ndarray, l0: float) -> np.ndarray:
 
 def build_particles(
     scene: Scene, l0: float, wall_layers: int, dummy_layers: int, clearance: float = 0.0, chunk: int = 2_000_000,
-    start_time: float = 0.0,
+    start_time: float = 0.0, gravity: float | None = None,
 ) -> ParticleSet:
     """Generate fluid, wall and dummy particles of ``scene`` at spacing ``l0`` (m); an
-    inflow's buffer stands where it has moved to by ``start_time`` (s).
+    inflow's buffer stands where it has moved to by ``start_time`` (s) (``gravity``, |g|
+    in m/s^2, for an inflow with entry 'critical').
 
     Fluid lattice points closer than ``clearance`` (m) to a solid surface are left
     out — on a sloping bed the lattice puts some of them almost on the surface, where
@@ -112,7 +113,7 @@ def build_particles(
     step = max(1, chunk // max(per_slab, 1))
     dom_lo = np.asarray(scene.domain.min, float)
     dom_hi = np.asarray(scene.domain.max, float)
-    buffers = build_inflow_buffers(scene, l0, wall_layers, dummy_layers, clearance)
+    buffers = build_inflow_buffers(scene, l0, wall_layers, dummy_layers, clearance, gravity)
     for s in range(0, len(axes[0]), step):
         grids = np.meshgrid(axes[0][s : s + step], *rest, indexing="ij")
         p = np.stack([g.ravel() for g in grids], axis=1)

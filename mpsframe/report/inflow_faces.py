@@ -16,5 +16,6 @@ def fed_faces(config: dict) -> tuple[Scene, list[InflowBuffer]]:
         return scene, []
     num = config.get("numerics") or {}
     l0 = float(num["l0"])
+    gravity = (config.get("physics") or {}).get("gravity") or [-9.81]
     return scene, build_inflow_buffers(scene, l0, int(num.get("wall_layers") or 1), int(num.get("dummy_layers") or 0),
-                                       float(num.get("wall_clearance", 0.3)) * l0)
+                                       float(num.get("wall_clearance", 0.3)) * l0, -float(gravity[-1]))

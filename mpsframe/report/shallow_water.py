@@ -40,19 +40,20 @@ DRY_M = 1e-6  # depth below which a cell holds no momentum, m
 class InflowSource:
     """Water fed into the cells ``cells`` (index arrays, as ``PlanGrid.cell_of``), each
     taking its share ``weights`` (summing to 1): ``rate(t)`` m^3/s (m^2/s in a channel)
-    entering along the unit plan ``normal`` through a face of ``area`` m^2 (m in a
-    channel) and ``depth`` m (which bounds the time step while the cells are still dry)."""
+    entering along the unit plan ``normal`` through a face of ``area_of(rate)`` m^2 (m in
+    a channel) and ``depth`` m (which bounds the time step while the cells are still dry)."""
 
     cells: tuple[np.ndarray, np.ndarray]
     weights: np.ndarray
     rate: Callable[[float], float]
-    area: float
+    area_of: Callable[[float], float]
     normal: tuple[float, float]
     depth: float
 
     def speed(self, t: float) -> float:
         """Speed (m/s) of the water through the face at time ``t`` (s)."""
-        return self.rate(t) / self.area
+        rate = self.rate(t)
+        return rate / self.area_of(rate)
 
 
 @dataclass
@@ -93,8 +94,8 @@ def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
     the solids (to 1e-6 m), a column solid to the domain's top is a wall, and the fluid
     boxes stand at their tops wherever the bed is below.  ``gravity`` (m/s^2) must point
     down the last axis.  ``inflow_areas``: per inflow, the face area (m^2, m in a
-    channel) its water entered through in the particle run (report/inflow_faces.py); by
-    default the face's geometric extent."""
+    channel) its water entered through in the particle run as a function of the rate
+    (report/inflow_faces.py); by default the face's geometric extent."""
     gravity = np.asarray(gravity, float)
     if np.any(gravity[:-1] != 0) or gravity[-1] >= 0:
         raise ValueError(f"needs gravity along the last axis, pointing down (physics.gravity is {gravity.tolist()})")
@@ -138,11 +139,12 @@ def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
     for k, f in enumerate(scene.inflows):
         behind, cells, weights = _inflow_cells(f, cols, axes, wall | drain, plan)
         wall |= behind
-        across = np.prod(np.subtract(f.max, f.min)) if inflow_areas is None else inflow_areas[k]  # m^2 (m in 2D)
+        extent = float(np.prod(np.subtract(f.max, f.min)))  # m^2 (m in a channel)
+        area_of = (lambda rate, a=extent: a) if inflow_areas is None else inflow_areas[k]
         normal = [0.0, 0.0]
         normal[f.axis] = f.sign
         sources.append(InflowSource(tuple(np.unravel_index(cells, shape)), weights,
-                                    lambda t, f=f, a=across: f.rate_at(t, a), float(across), tuple(normal),
+                                    lambda t, f=f, a=area_of(0.0): f.rate_at(t, a), area_of, tuple(normal),
                                     float(f.max[-1] - f.min[-1])))
     depth[wall | drain] = 0.0
     return PlanGrid(axes=tuple(axes), bed=r(bed), depth=r(np.maximum(depth, 0.0)), wall=r(wall), drain=r(drain),

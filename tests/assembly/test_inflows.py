@@ -2,7 +2,8 @@
 the fluid that enters is the volume of the hydrograph to one layer, the time step keeps
 the Courant limit of the water leaving the face, a step too long for the buffer stops
 the run naming the inflow, a stopped run resumes to the uninterrupted run's state, a
-face along -x (2D) or +-y (3D) feeds its own side, two inflows keep their own
+face along -x (2D) or +-y (3D) feeds its own side, an entry at the critical depth lets
+in only the rows that depth fills, two inflows keep their own
 buffers and volumes (as the frame field ``inflows`` and ``inflows.csv`` record them), and
 water that runs back over the buffer is named in the summary."""
 from __future__ import annotations
@@ -52,6 +53,33 @@ def test_the_buffer_feeds_the_hydrographs_volume_in_whole_layers(tmp_path):
     assert sim.injected > 70 and max(seen_speeds) > 0.7  # 0.031 m^2 by 0.8 s; the peak speed 0.8 m/s
 
 
+def test_a_critical_entry_lets_in_only_the_rows_its_critical_depth_fills(tmp_path):
+    data = inflow_scenes.channel(2, L0, velocity=None, discharge=HYDROGRAPH, depth=0.2)
+    data["scene"]["inflows"][0]["entry"] = "critical"
+    sim = build_simulation(resolve_file(inflow_scenes.write(tmp_path / "critical.yaml", data)))
+    (f,), (b,) = sim.res.config.scene.inflows, sim.particles.inflows
+    assert b.critical and b.row_count == 10 and b.per_layer == 10
+    seen_rows = set()
+    while sim.t < 0.8 - 1e-12:
+        before = set(np.flatnonzero(sim.state["inflow"] == 1))
+        sim.step(sim.choose_dt(0.8))
+        st = sim.state
+        own = st["inflow"] == 1
+        assert own.sum() == b.layers * b.per_layer  # whole layers of the whole face, always
+        entered = np.array(sorted(before - set(np.flatnonzero(own))), dtype=np.int64)
+        if entered.size:
+            rows = b.entry_rows(f.rate_at(sim.t, b.area))
+            z = st["x"][entered, 1]
+            assert z.max() < rows * L0  # only the rows the critical depth fills
+            assert entered.size % rows == 0  # a whole number of layers of those rows
+            seen_rows.add(rows)
+        assert abs(sim.entered["inlet"] * L0**2 - f.volume_by(sim.t, b.area)) <= b.per_layer * L0**2 + 1e-12
+    assert sim.entered["inlet"] == sim.injected > 70
+    # the peak 0.08 m^2/s (0.3 s) has h_c = 0.087 m: 5 rows; 0.02 m^2/s (0.6 s) 0.034 m: 2 rows (the first
+    # layer crosses after 0.033 s, when the one row of a dry start has already become two)
+    assert min(seen_rows) == 2 and max(seen_rows) == 5
+
+
 def test_the_time_step_counts_the_inflows_speed(tmp_path):
     sim = _sim(tmp_path, velocity=2.0)  # a dry channel: no fluid moves yet
     dt = sim.choose_dt()
@@ -67,8 +95,10 @@ def test_a_step_too_long_for_the_buffer_stops_the_run_naming_the_inflow(tmp_path
     assert err.value.phase == "inflows"
 
 
-def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_path):
+@pytest.mark.parametrize("entry", ["face", "critical"])
+def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_path, entry):
     data = inflow_scenes.channel(2, L0, velocity=None, discharge=HYDROGRAPH, end_time=0.3)
+    data["scene"]["inflows"][0]["entry"] = entry
     scene = inflow_scenes.write(tmp_path / "channel.yaml", data)
     (tmp_path / "whole").mkdir()
     (tmp_path / "split").mkdir()
@@ -79,7 +109,10 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     second = run_simulation(resolve_file(split / rundir.CONFIG_FILE), split, progress=False,
                             resume=load_resume_point(split))
     assert second["status"] == "completed" and second["steps"] == whole["steps"]
-    assert second["injected_particles"] == whole["injected_particles"] == 30  # 0.012 m^2 by 0.3 s
+    assert second["injected_particles"] == whole["injected_particles"]
+    # 0.012 m^2 by 0.3 s is 30 particles: face, whole layers of 5; critical, to one layer of the 5 rows open then
+    assert whole["injected_particles"] == 30 if entry == "face" else abs(whole["injected_particles"] - 30) <= 5
+    assert second["inflow_particles"] == whole["inflow_particles"] == {"inlet": whole["injected_particles"]}
     with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(split / rundir.FINAL_STATE_FILE) as b:
         for key in ("x", "v", "p", "type", "inflow"):
             np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
@@ -87,7 +120,7 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     whole_rows = (tmp_path / "whole" / "inflows.csv").read_text().splitlines()
     assert (split / "inflows.csv").read_text().splitlines() == whole_rows
     assert whole_rows[0] == "t_s,inlet_q_m2ps,inlet_volume_m2" and len(whole_rows) == 1 + 16  # every 0.02 s
-    assert [float(c) for c in whole_rows[-1].split(",")] == pytest.approx([0.3, 0.08, 30 * L0**2])
+    assert [float(c) for c in whole_rows[-1].split(",")] == pytest.approx([0.3, 0.08, whole["injected_particles"] * L0**2])
 
 
 def _turned_channel(direction: str) -> dict:

@@ -31,6 +31,8 @@ def _scene(dim=2, **inflow):
     (2, {"min": [0.0, 0.0], "max": [0.1, 0.1]}, "face needs 1 (z)"),
     (3, {"min": [0.0], "max": [0.1]}, "face needs 2 (y, z)"),
     (2, {"min": [0.1], "max": [0.1]}, "must be below max"),
+    (2, {"entry": "critical"}, "entry 'critical' sets the speed from the discharge"),
+    (2, {"entry": "lowest"}, "entry"),
 ])
 def test_bad_inflows_are_refused_by_name(dim, change, needle):
     with pytest.raises(ValidationError, match=re.escape(needle)):
@@ -62,6 +64,9 @@ def test_the_volume_entered_is_the_exact_integral_of_the_hydrograph():
 @pytest.mark.parametrize("change, needle", [
     ({"scene": {"domain": {"min": [-0.01, 0.0]}}}, "needs at least l0 = 0.02 m there"),
     ({"scene": {"solids": [{"type": "box", "min": [-1.0, -1.0], "max": [3.0, 0.2]}]}}, "holds no lattice point"),
+    ({"scene": {"inflows": [{"name": "inlet", "direction": "+x", "at": 0.0, "min": [0.0], "max": [0.1],
+                             "discharge": 0.05, "entry": "critical"}]}, "physics": {"gravity": [-9.8, 0.0]}},
+     "enters at its critical depth, which needs gravity along the last axis"),
 ])
 def test_the_cli_refuses_a_face_it_cannot_feed(mps, tmp_path, change, needle):
     data = mps.deep_update(inflow_scenes.channel(2, 0.02), change)

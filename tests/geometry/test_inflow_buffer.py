@@ -1,6 +1,7 @@
 """The buffer behind an inflow face (mpsframe/geometry/inflow.py): whole lattice layers
 of the face's cross-section outside the solids, standing where the volume entered puts
-them, with no fluid filled where they stand."""
+them, with no fluid filled where they stand; with entry 'critical' the rows the
+critical depth of the rate fills, and a piston that moves at the rate over their area."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 
 import inflow_scenes
 from mpsframe.config.models import Config, FluidBox
-from mpsframe.geometry.inflow import build_inflow_buffers
+from mpsframe.geometry.inflow import build_inflow_buffers, travelled_by
 from mpsframe.geometry.lattice import WALL, build_particles
 
 L0 = 0.02
@@ -55,3 +56,37 @@ def test_no_fluid_is_filled_where_the_buffer_stands():
     assert p.x[fluid, 0].min() > 0.0  # none behind the face, where the buffer is
     assert fluid.sum() == 15 * 5  # 0 < x < 0.3 m, 0.1 m deep
     assert p.counts()["inflow_buffer"] == 2 * 5 and (p.inflow > 0).sum() == 10
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_critical_entry_opens_the_rows_its_critical_depth_fills(dim):
+    scene = _scene(dim, velocity=None, discharge=0.01, depth=0.2)
+    scene.inflows[0].entry = "critical"
+    (b,) = build_inflow_buffers(scene, L0, wall_layers=2, dummy_layers=0, gravity=9.8)
+    width = 1.0 if dim == 2 else 0.2  # m: the face's lowest row, 10 points across in 3D
+    assert b.row_count == 10
+    for h_c_l0, rows in ((0.3, 1), (1.0, 1), (1.01, 2), (2.5, 3), (9.5, 10), (40.0, 10)):
+        rate = width * np.sqrt(9.8 * (h_c_l0 * L0) ** 3)  # the rate whose critical depth is h_c_l0 l0
+        assert b.entry_rows(rate) == rows
+        assert b.entry_area(rate) == pytest.approx(rows * L0 * width)
+    assert b.entry_rows(0.0) == 1  # a dry start enters through the lowest row
+    np.testing.assert_allclose(b.row_thresholds(), width * np.sqrt(9.8 * (np.arange(1, 10) * L0) ** 3))
+    x, _, _ = b.particles(0.0, first=1, count=1, below_row=3)
+    assert len(x) == 3 * b.per_layer // 10 and x[:, -1].max() < 3 * L0  # only the three lowest rows
+
+
+def test_a_critical_pistons_travel_is_the_integral_of_the_rate_over_the_open_area():
+    scene = _scene(2, velocity=None, discharge=[[0.0, 0.0], [2.0, 0.08], [5.0, 0.0]], depth=0.2)
+    scene.inflows[0].entry = "critical"
+    (f,), (b,) = scene.inflows, build_inflow_buffers(scene, L0, wall_layers=2, dummy_layers=0, gravity=9.8)
+    t = np.linspace(0.0, 6.0, 600_001)
+    rate = np.interp(t, [0.0, 2.0, 5.0], [0.0, 0.08, 0.0])
+    rows = np.clip(np.ceil((rate**2 / 9.8) ** (1 / 3) / L0 - 1e-7), 1, 10)  # h_c / l0, rounded up
+    speed = rate / (rows * L0)  # m/s, a step each time a row opens or closes
+    for end in (0.4, 2.0, 3.3, 6.0):
+        m = t <= end  # the trapezoid rule errs by up to a sample's dt at each of the 18 steps
+        assert travelled_by(f, b, end) == pytest.approx(np.trapezoid(speed[m], t[m]), abs=1e-5)
+    face = scene.model_copy(deep=True)
+    face.inflows[0].entry = "face"
+    (fb,) = build_inflow_buffers(face, L0, wall_layers=2, dummy_layers=0)
+    assert travelled_by(f, b, 6.0) > 1.5 * travelled_by(face.inflows[0], fb, 6.0)  # the same volume, less area

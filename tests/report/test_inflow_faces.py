@@ -24,6 +24,6 @@ def test_a_velocity_inflow_is_fed_through_the_lattice_area_everywhere(tmp_path):
     (_, t, q), = prescribed_inflows(config, end_time=1.0)
     assert q == pytest.approx([0.05] * len(t))  # 0.5 m/s through 0.1 m, as the buffer moves
     gravity = config["physics"]["gravity"]
-    fed = grid_from_scene(scene, gravity, 0.02, [face.area]).inflows[0]
+    fed = grid_from_scene(scene, gravity, 0.02, [face.entry_area]).inflows[0]
     assert fed.rate(0.3) == pytest.approx(0.05) and fed.speed(0.3) == pytest.approx(0.5)
     assert grid_from_scene(scene, gravity, 0.02).inflows[0].rate(0.3) == pytest.approx(0.055)  # the extent's
