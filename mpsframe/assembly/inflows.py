@@ -78,9 +78,9 @@ def inflow_phase(sim) -> Callable[[float], None]:
         t0, t1 = sim.t, sim.t + dt
         for (f, b), own in zip(pairs, members()):
             d0, d1 = travelled_by(f, b, t0), travelled_by(f, b, t1)
-            crossing = b.wraps(d0, d1)
-            if crossing >= b.layers:
-                raise InflowFailure(f"inflow '{b.name}': a step of {dt:.3g} s carries {crossing} layers of "
+            layers_crossing = b.wraps(d0, d1)
+            if layers_crossing >= b.layers:
+                raise InflowFailure(f"inflow '{b.name}': a step of {dt:.3g} s carries {layers_crossing} layers of "
                                     f"its buffer across the face, which holds {b.layers}; shorten numerics.dt or "
                                     "set numerics.courant")
             advance, speed = d1 - d0, (d1 - d0) / dt
