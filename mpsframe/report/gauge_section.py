@@ -69,6 +69,8 @@ def gauge_section(rep: ReportDocument) -> None:
         rep.log("note: no gauge samples; no gauge figure, metrics.csv has no rows.")
         write_metrics_csv([], rep.out / "metrics.csv")
         rep.wrote(rep.out / "metrics.csv")
+        if run.discharges:  # the shallow-water model's discharge through the sections, for the discharge section
+            _shallow_water_gauges(rep, [])
         return
     specs = {str(g.get("name")): g for g in run.gauge_specs if isinstance(g, dict)}
     for missing in sorted(set(specs) - set(run.gauge_h)):
@@ -178,7 +180,8 @@ def _arrival_cell(m: GaugeMetrics) -> str:
 
 def _shallow_water_gauges(rep: ReportDocument, names: list[str]):
     """(label, t, {gauge: h}) of the shallow-water model of the run's scene over the
-    simulated time (report.shallow_water), or None when not asked for or not possible."""
+    simulated time (report.shallow_water), or None when not asked for or not possible;
+    sets the model's discharge through the sections too (``names`` may be empty)."""
     run, swe = rep.run, rep.run.report.shallow_water
     if swe is None:
         return None
@@ -198,7 +201,13 @@ def _shallow_water_gauges(rep: ReportDocument, names: list[str]):
     if missing:
         rep.log(f"note: no shallow-water reference: gauge {missing[0]!r} is not in the run's scene.")
         return None
-    t_end = run.status.t_reached if run.status.t_reached is not None else float(run.gauge_t[-1])
+    t_end = run.status.t_reached
+    if t_end is None:  # a run directory without its summary: as far as its record goes
+        records = [float(run.gauge_t[-1])] if run.gauge_t is not None and len(run.gauge_t) else []
+        records += [float(d.t[-1]) for d in run.discharges if len(d.t)]
+        if not records:
+            return None
+        t_end = max(records)
     geo = SectionGeometry(scene)
     sections = [shallow_water.section_samples(grid, geo.origin[j], geo.normal[j], geo.length[j])
                 for j in range(len(scene.sections))]

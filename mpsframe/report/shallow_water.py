@@ -290,10 +290,11 @@ def simulate(grid: PlanGrid, g: float, manning: float, t_end: float, gauges: lis
     q_out = np.zeros((times.size, len(sections)))
 
     def sample(k):
-        out[k] = h[cells]
+        if gauges:
+            out[k] = h[cells]
         for j, (s, c) in enumerate(zip(sections, section_cells)):
             q_out[k, j] = float(np.sum((qx[c] * s.normal[0] + qy[c] * s.normal[1]) * s.weights))
-        if velocity:
+        if velocity and gauges:
             wet = h[cells] > DRY_M
             uv[k, wet, 0] = qx[cells][wet] / h[cells][wet]
             uv[k, wet, 1] = qy[cells][wet] / h[cells][wet]

@@ -166,7 +166,7 @@ class McapSink(Sink):
         f, t, p = frame.fields, frame.t, self.params
         if p.clock:
             self._put("clock", rm.CLOCK, rm.clock_dict(t), t)
-        if "gauges" in f:
+        if "gauges" in f and self._gauge_names:  # a scene without gauges records no gauge topic
             self._put("gauges", rm.FLOAT32_MULTI_ARRAY, rm.gauges_dict(f["gauges"], self._gauge_names), t)
         for name in self.measured_fields:
             if name in f:

@@ -179,10 +179,9 @@ class Ros2Sink(Sink):
         p = self.params
         self._ros = RosContext(p.node_name, p.domain_id, p.ros_args)
         node = self._ros.node
-        self._pubs = {
-            "gauges": node.create_publisher(Float32MultiArray, self.topics["gauges"], make_qos(p.qos.gauges)),
-            "particles": node.create_publisher(PointCloud2, self.topics["particles"], make_qos(p.qos.particles)),
-        }
+        self._pubs = {"particles": node.create_publisher(PointCloud2, self.topics["particles"], make_qos(p.qos.particles))}
+        if run.gauge_names:  # a scene without gauges has no gauge topic (it would carry empty arrays)
+            self._pubs["gauges"] = node.create_publisher(Float32MultiArray, self.topics["gauges"], make_qos(p.qos.gauges))
         if p.clock:
             self._pubs["clock"] = node.create_publisher(Clock, self.topics["clock"], make_qos(p.qos.clock))
         self._measured_msgs = {}
@@ -215,7 +214,7 @@ class Ros2Sink(Sink):
             self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = st["sec"], st["nanosec"]
             self._pubs["clock"].publish(self._clock_msg)
             self.published["clock"] += 1
-        if "gauges" in f:
+        if "gauges" in f and "gauges" in self._pubs:
             self._gauge_msg.data = np.asarray(f["gauges"], np.float32).tolist()
             self._pubs["gauges"].publish(self._gauge_msg)
             self.published["gauges"] += 1
@@ -243,5 +242,6 @@ class Ros2Sink(Sink):
                 self._ros = None
 
     def describe_outputs(self) -> list[str]:
-        kinds = ("gauges", "particles", *self.measured_fields, *(("clock",) if self.params.clock else ()))
+        kinds = (*(("gauges",) if "gauges" in self._pubs else ()), "particles", *self.measured_fields,
+                 *(("clock",) if self.params.clock else ()))
         return ["ROS 2 topics " + ", ".join(self.topics[k] for k in kinds)]

@@ -66,9 +66,11 @@ def test_no_sections_no_section(tmp_path, run_dir_writer):
     assert "Discharge" not in (tmp_path / "rep" / "metrics.md").read_text()
 
 
-def test_the_shallow_water_reference_passes_its_discharge_beside_the_runs(tmp_path, run_dir_writer):
+@pytest.mark.parametrize("gauges", [True, False])
+def test_the_shallow_water_reference_passes_its_discharge_beside_the_runs(tmp_path, run_dir_writer, gauges):
     """report.shallow_water adds the depth-averaged model's discharge through the same
-    sections: fed with that model's own discharge as 'the run', the two rows agree."""
+    sections: fed with that model's own discharge as 'the run', the two rows agree, in a
+    scene with gauges or with sections only."""
     from pathlib import Path
 
     from mpsframe.assembly.resolve import resolve_file
@@ -77,7 +79,8 @@ def test_the_shallow_water_reference_passes_its_discharge_beside_the_runs(tmp_pa
 
     write_common, write_gauges = run_dir_writer
     cfg = resolve_file(Path(__file__).resolve().parents[2] / "configs" / "ritter2d.yaml",
-                       ["scene.gauges=[{name: G, position: [1.0]}]"]).config  # its section: the gate, x = 0
+                       ["scene.gauges=[{name: G, position: [1.0]}]" if gauges else "scene.gauges=[]"]
+                       ).config  # its section: the gate, x = 0
     config = cfg.model_dump(mode="json")
     config["report"]["shallow_water"] = {"cell_m": 0.05}
     run = tmp_path / "ritter_swe"
@@ -85,7 +88,8 @@ def test_the_shallow_water_reference_passes_its_discharge_beside_the_runs(tmp_pa
     grid = grid_from_scene(cfg.scene, cfg.physics.gravity, 0.05)
     geo = SectionGeometry(cfg.scene)
     t, h, q = simulate(grid, 9.8, 0.0, 1.5, [[1.0]], sections=[section_samples(grid, geo.origin[0], geo.normal[0], 0.0)])
-    write_gauges(run, t, {"G": h[:, 0]})
+    if gauges:
+        write_gauges(run, t, {"G": h[:, 0]})
     with open(run / "discharge.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["t_s", "gate_q_m2ps"])

@@ -37,7 +37,7 @@ def velocity(i: int, n_gauges: int, dim: int, scale: float) -> np.ndarray:
     u = scale * (0.5 + 0.1 * i + 0.01 * np.arange(n_gauges * (dim - 1))).reshape(n_gauges, dim - 1)
     if dim == 3:
         u[:, 1] *= -0.3
-    if i % 2:
+    if i % 2 and n_gauges:
         u[0] = np.nan
     return u
 

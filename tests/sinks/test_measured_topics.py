@@ -207,3 +207,13 @@ def test_rerun_and_export_carry_the_inflows(tmp_path, capsys):
                 np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")],
                                            [dtype(f.fields["inflows"][j, c]) for f in frames], rtol=1e-7)
                 np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
+
+
+def test_a_scene_without_gauges_records_no_gauge_topic(tmp_path, capsys):
+    pytest.importorskip("mcap_ros2")
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    frames = [S.frame(i, 200, 2, n_gauges=0) for i in range(3)]
+    S.drive(McapSink(McapParams(inflows=True)), S.run_info(tmp_path, 2, 200, gauges=()), frames)
+    msgs, _ = _mcap_messages(tmp_path / "run.mcap")
+    assert {t for t, _ in msgs} == {"/clock", "/mpsframe/particles", "/mpsframe/inflows"}  # no empty gauge arrays

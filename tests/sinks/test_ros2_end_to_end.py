@@ -5,6 +5,7 @@ advances."""
 from __future__ import annotations
 
 import csv
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -128,7 +129,6 @@ def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_
 
     n_frames = 11  # t = 0, 0.02, ..., 0.2
     lst = listener({"/mpsframe/inflows": (rm.FLOAT32_MULTI_ARRAY, n_frames),  # the sink waits for all its topics
-                    "/mpsframe/gauges": (rm.FLOAT32_MULTI_ARRAY, n_frames),
                     "/mpsframe/particles": (rm.POINTCLOUD2, n_frames)}, timeout_s=90)
     cfg = inflow_scenes.channel(2, 0.025, velocity=0.5, end_time=0.2)
     cfg["outputs"] = [{"type": "ros2", "every_s": 0.02, "wait_for_subscribers_s": 20, "drop_policy": "block",
@@ -151,5 +151,7 @@ def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_
         assert (names, columns) == (["inlet"], ["discharge", "volume"])
         np.testing.assert_allclose(values[0], row[1:], rtol=1e-6, atol=1e-12)
         assert values[0, 0] == pytest.approx(0.5 * 0.1, rel=1e-6)  # 0.5 m/s through the 0.1 m face
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["sinks"]["ros2"]["outputs"] == ["ROS 2 topics /mpsframe/particles, /mpsframe/inflows"]  # no gauges
     volumes = [rm.decode_table(m)[2][0, 1] for m in msgs]
     assert volumes[0] == 0.0 and volumes[-1] == pytest.approx(0.01, rel=1e-6)  # 0.05 m^2/s for 0.2 s: 4 layers
