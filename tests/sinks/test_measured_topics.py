@@ -143,26 +143,36 @@ def test_mcap_records_the_discharges_labelled_by_section(tmp_path):
     assert json.loads(meta["mpsframe.run"]["section_names"]) == list(S.SECTIONS)
 
 
-def test_rerun_and_export_carry_the_discharges(tmp_path, capsys):
+def _rerun_and_exported(tmp_path, capsys, frames, dim, **option):
+    """Drive a rerun sink and an mcap sink with ``option``, export the recording to rerun:
+    (what export printed, [(rrd path, dtype its values went through)])."""
     pytest.importorskip("rerun")
     pytest.importorskip("mcap_ros2")
     from mpsframe.sinks.cli_commands import main
     from mpsframe.sinks.mcap_sink import McapParams, McapSink
     from mpsframe.sinks.rerun_sink import RerunParams, RerunSink
 
-    frames = [S.frame(i, 500, 3) for i in range(4)]
-    S.drive(RerunSink(RerunParams(discharge=True)), _run(tmp_path, 3), frames)
-    S.drive(McapSink(McapParams(discharge=True)), _run(tmp_path, 3), frames)
+    S.drive(RerunSink(RerunParams(**option)), _run(tmp_path, dim), frames)
+    S.drive(McapSink(McapParams(**option)), _run(tmp_path, dim), frames)
     out = tmp_path / "out.rrd"
     assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(out)]) == 0
-    assert "4 discharge samples" in capsys.readouterr().out
-    for path, dtype in ((tmp_path / "run.rrd", np.float64), (out, np.float32)):  # the CDR message is float32
+    return capsys.readouterr().out, [(tmp_path / "run.rrd", np.float64), (out, np.float32)]  # CDR is float32
+
+
+def _assert_logged(batches, values, frames) -> None:
+    """A rerun entity's Scalars are ``values``, one per frame, at the frames' times."""
+    np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")], values, rtol=1e-7)
+    np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
+
+
+def test_rerun_and_export_carry_the_discharges(tmp_path, capsys):
+    frames = [S.frame(i, 500, 3) for i in range(4)]
+    printed, files = _rerun_and_exported(tmp_path, capsys, frames, 3, discharge=True)
+    assert "4 discharge samples" in printed
+    for path, dtype in files:
         ent = read_rrd(path)
         for j, s in enumerate(S.SECTIONS):
-            batches = ent[f"/sections/{s}"]
-            np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")],
-                                       [dtype(f.fields["discharges"][j]) for f in frames], rtol=1e-7)
-            np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
+            _assert_logged(ent[f"/sections/{s}"], [dtype(f.fields["discharges"][j]) for f in frames], frames)
 
 
 def test_mcap_records_the_inflows_by_name_and_column(tmp_path):
@@ -186,27 +196,16 @@ def test_mcap_records_the_inflows_by_name_and_column(tmp_path):
 
 
 def test_rerun_and_export_carry_the_inflows(tmp_path, capsys):
-    pytest.importorskip("rerun")
-    pytest.importorskip("mcap_ros2")
-    from mpsframe.sinks.cli_commands import main
-    from mpsframe.sinks.mcap_sink import McapParams, McapSink
-    from mpsframe.sinks.rerun_sink import RerunParams, RerunSink
-
     frames = [S.frame(i, 500, 2) for i in range(4)]
-    S.drive(RerunSink(RerunParams(inflows=True)), _run(tmp_path, 2), frames)
-    S.drive(McapSink(McapParams(inflows=True)), _run(tmp_path, 2), frames)
-    out = tmp_path / "out.rrd"
-    assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(out)]) == 0
-    assert "4 inflow samples" in capsys.readouterr().out
-    for path, dtype in ((tmp_path / "run.rrd", np.float64), (out, np.float32)):  # the CDR message is float32
+    printed, files = _rerun_and_exported(tmp_path, capsys, frames, 2, inflows=True)
+    assert "4 inflow samples" in printed
+    for path, dtype in files:
         ent = read_rrd(path)
         assert not any(e.startswith("/sections") for e in ent)  # discharges were not asked for
         for j, name in enumerate(S.INFLOWS):
             for c, column_name in enumerate(("discharge", "volume")):
-                batches = ent[f"/inflows/{name}/{column_name}"]
-                np.testing.assert_allclose([v[0] for v in column(batches, "Scalars:scalars")],
-                                           [dtype(f.fields["inflows"][j, c]) for f in frames], rtol=1e-7)
-                np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
+                _assert_logged(ent[f"/inflows/{name}/{column_name}"],
+                               [dtype(f.fields["inflows"][j, c]) for f in frames], frames)
 
 
 def test_a_scene_without_gauges_records_no_gauge_topic(tmp_path, capsys):

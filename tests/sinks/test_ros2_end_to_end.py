@@ -25,6 +25,21 @@ pytestmark = pytest.mark.skipif(REASON is not None, reason=f"ROS 2 unavailable: 
 REPO = Path(__file__).resolve().parents[2]
 
 
+def _run_and_receive(config: Path, out: Path, ros_env, lst) -> dict[str, list[bytes]]:
+    """``mpsframe run config --out out`` in another process; the serialized messages the
+    listener ``lst`` received, by topic, once it has all it waits for."""
+    proc = subprocess.run([sys.executable, "-m", "mpsframe.cli", "run", str(config), "--out", str(out),
+                           "--no-progress"], cwd=REPO, env=subprocess_env(ros_env), capture_output=True, text=True,
+                          timeout=180)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    res = lst.result(timeout_s=120)
+    assert not res["timed_out"], "the subscriber did not receive every message"
+    by_topic: dict[str, list] = {}
+    for topic, _, data in res["messages"]:
+        by_topic.setdefault(topic, []).append(data)
+    return by_topic
+
+
 def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
@@ -63,14 +78,7 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
     path = tmp_path / "ros.yaml"
     path.write_text(yaml.safe_dump(cfg))
     out = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "mpsframe.cli", "run", str(path), "--out", str(out), "--no-progress"],
-                          cwd=REPO, env=subprocess_env(ros_env), capture_output=True, text=True, timeout=180)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    res = lst.result(timeout_s=120)
-    assert not res["timed_out"], "the subscriber did not receive every message"
-    by_topic: dict[str, list] = {}
-    for topic, _, data in res["messages"]:
-        by_topic.setdefault(topic, []).append(data)
+    by_topic = _run_and_receive(path, out, ros_env, lst)
 
     clock = [deserialize_message(b, Clock).clock for b in by_topic["/clock"]]
     clock_t = np.array([c.sec + c.nanosec * 1e-9 for c in clock])
@@ -136,13 +144,8 @@ def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_
                       {"type": "inflow_csv", "every_s": 0.02, "digits": 9}]
     path = inflow_scenes.write(tmp_path / "inflow.yaml", cfg)
     out = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "mpsframe.cli", "run", str(path), "--out", str(out), "--no-progress"],
-                          cwd=REPO, env=subprocess_env(ros_env), capture_output=True, text=True, timeout=180)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    res = lst.result(timeout_s=120)
-    assert not res["timed_out"], "the subscriber did not receive every message"
-    msgs = [deserialize_message(data, Float32MultiArray) for topic, _, data in res["messages"]
-            if topic == "/mpsframe/inflows"]
+    msgs = [deserialize_message(data, Float32MultiArray)
+            for data in _run_and_receive(path, out, ros_env, lst)["/mpsframe/inflows"]]
     with open(out / "inflows.csv") as fh:
         rows = [[float(c) for c in r] for r in list(csv.reader(fh))[1:]]
     assert len(msgs) == len(rows) == n_frames
