@@ -9,6 +9,7 @@ from typing import Any, Iterable
 import yaml
 from pydantic import ValidationError
 
+from mpsframe.config.hydrograph_file import HydrographFileError, read_hydrograph
 from mpsframe.config.models import Config
 
 
@@ -169,6 +170,21 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
     return "invalid config: " + "; ".join(parts) + tail + "."
 
 
+def inline_hydrograph_files(data: dict[str, Any], base_dir: Path, lines: LineMap, source: str) -> None:
+    """Put the rows of every inflow ``discharge`` given as a file name (relative to
+    ``base_dir``, the scene file's folder) in place of the name
+    (mpsframe/config/hydrograph_file.py)."""
+    scene = data.get("scene")
+    inflows = scene.get("inflows") if isinstance(scene, dict) else None
+    for k, inflow in enumerate(inflows if isinstance(inflows, list) else []):
+        if isinstance(inflow, dict) and isinstance(inflow.get("discharge"), str):
+            try:
+                inflow["discharge"] = read_hydrograph(base_dir / inflow["discharge"])
+            except HydrographFileError as exc:
+                where = format_location(("scene", "inflows", k, "discharge"), lines, source)
+                raise ConfigError(f"invalid config: {where}: {exc}.") from None
+
+
 def load_config(path: Path, overrides: Iterable[str] = (),
                 flags: dict[str, str] | None = None) -> tuple[Config, dict[str, Any], LineMap]:
     """Read, override and validate a scene file (phase 1; stages are checked later).
@@ -184,6 +200,7 @@ def load_config(path: Path, overrides: Iterable[str] = (),
     if not isinstance(params, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in params.values()):
         raise ConfigError(f"invalid config: {format_location(('parameters',), lines, Path(path).name)}: must map names to numbers.")
     data = {k: (v if k == "parameters" else substitute_parameters(v, params, k)) for k, v in data.items()}
+    inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name)
     try:
         cfg = Config.model_validate(data)
     except ValidationError as err:

@@ -131,7 +131,8 @@ class Inflow(Strict):
     enters along ``direction``.  Either ``velocity`` (m/s, normal to the face) or
     ``discharge`` (m^3/s in 3D, m^2/s per unit width in 2D) is given: a constant, or a
     hydrograph [[t, Q], ...] (s, increasing t) taken piecewise linear and held beyond
-    its ends.  Upstream of the face a buffer of wall layers moves at that speed, a
+    its ends (the loader reads a CSV file named here into that list,
+    mpsframe/config/hydrograph_file.py).  Upstream of the face a buffer of wall layers moves at that speed, a
     piston that feeds the scene one lattice layer at a time (mpsframe/assembly/inflows.py).
     """
 
@@ -142,7 +143,8 @@ class Inflow(Strict):
     max: Vector = Field(description="upper corner of the face across the flow, m")
     velocity: float | None = Field(None, ge=0, description="speed of the water through the face, m/s")
     discharge: float | list[Annotated[list[float], Field(min_length=2, max_length=2)]] | None = Field(
-        None, description="water through the face: m^3/s (3D) or m^2/s (2D), a constant or [[t, Q], ...]")
+        None, description="water through the face: m^3/s (3D) or m^2/s (2D), a constant, [[t, Q], ...] or the name "
+                          "of a CSV file of t, Q rows (relative to the scene file)")
     entry: Literal["face", "critical"] = Field(
         "face", description="face: through the whole face; critical: through its lowest rows, the critical depth "
                             "of the discharge (needs discharge)")
@@ -163,10 +165,14 @@ class Inflow(Strict):
             if not q:
                 raise ValueError(f"inflow '{self.name}': the discharge hydrograph is empty")
             ts = [p[0] for p in q]
-            if any(b <= a for a, b in zip(ts, ts[1:])):
-                raise ValueError(f"inflow '{self.name}': the hydrograph's times must increase strictly, got {ts}")
-            if any(p[1] < 0 for p in q):
-                raise ValueError(f"inflow '{self.name}': a discharge is negative; an inflow only brings water in")
+            back = next((k for k in range(1, len(ts)) if ts[k] <= ts[k - 1]), None)
+            if back is not None:
+                raise ValueError(f"inflow '{self.name}': the hydrograph's times must increase strictly; point {back + 1} "
+                                 f"is at t = {ts[back]:g} s after t = {ts[back - 1]:g} s")
+            negative = next((k for k, p in enumerate(q) if p[1] < 0), None)
+            if negative is not None:
+                raise ValueError(f"inflow '{self.name}': the discharge at point {negative + 1} (t = {ts[negative]:g} s) "
+                                 f"is {q[negative][1]:g}, negative; an inflow only brings water in")
         elif q is not None and q < 0:
             raise ValueError(f"inflow '{self.name}': discharge {q} is negative; an inflow only brings water in")
         return self

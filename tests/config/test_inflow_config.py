@@ -22,8 +22,9 @@ def _scene(dim=2, **inflow):
 @pytest.mark.parametrize("dim, change, needle", [
     (2, {"discharge": 0.05}, "needs exactly one of velocity (m/s) or discharge"),
     (2, {"velocity": None}, "needs exactly one of velocity (m/s) or discharge"),
-    (2, {"velocity": None, "discharge": [[0, 0.0], [2, 0.1], [1, 0.0]]}, "times must increase strictly"),
-    (2, {"velocity": None, "discharge": [[0, 0.0], [2, -0.1]]}, "a discharge is negative"),
+    (2, {"velocity": None, "discharge": [[0, 0.0], [2, 0.1], [1, 0.0]]},
+     "times must increase strictly; point 3 is at t = 1 s after t = 2 s"),
+    (2, {"velocity": None, "discharge": [[0, 0.0], [2, -0.1]]}, "the discharge at point 2 (t = 2 s) is -0.1, negative"),
     (2, {"velocity": None, "discharge": -0.1}, "discharge -0.1 is negative"),
     (2, {"direction": "+y"}, "direction +y is for a 3D scene"),
     (2, {"at": -0.5}, "inflow 'inlet' at -0.5 lies outside the domain"),
@@ -75,3 +76,42 @@ def test_the_cli_refuses_a_face_it_cannot_feed(mps, tmp_path, change, needle):
     assert proc.returncode != 0
     text = mps.assert_one_paragraph_error(proc.stderr)
     assert "scene.inflows.0" in text and needle in " ".join(text.split())
+
+
+HYDROGRAPH_CSV = """# station 0042, discharge in m^2/s per metre of width
+t_s,q_m2ps,flag
+0.0,0.0,good
+2.0,0.08,good
+
+8.0,0.0,estimated
+"""
+
+
+def test_a_hydrograph_file_beside_the_scene_is_read_into_the_config(mps, tmp_path):
+    """``discharge: name.csv`` (relative to the scene file): its t, Q rows, with a header, a
+    comment, a blank line and a third column, become the inflow's hydrograph, and the
+    resolved config a run writes holds the rows themselves."""
+    from mpsframe.assembly.resolve import resolve_file
+
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "flood.csv").write_text(HYDROGRAPH_CSV)
+    data = inflow_scenes.channel(2, 0.02, velocity=None, discharge="flood.csv")
+    res = resolve_file(inflow_scenes.write(tmp_path / "cases" / "channel.yaml", data))
+    assert res.config.scene.inflows[0].discharge == [[0.0, 0.0], [2.0, 0.08], [8.0, 0.0]]
+    assert "flood.csv" not in res.to_yaml() and "- 0.08" in res.to_yaml()
+
+
+@pytest.mark.parametrize("text, needle", [
+    (None, "flood.csv does not exist"),
+    ("t,q\n0,0\n1,abc\n", "flood.csv, line 3: expected two numbers 't, Q', got '1,abc'"),
+    ("t,q\n", "holds no 't, Q' rows"),
+    ("0,0\n2,0.1\n1,0\n", "point 3 is at t = 1 s after t = 2 s"),
+])
+def test_a_bad_hydrograph_file_is_named_with_its_key(mps, tmp_path, text, needle):
+    if text is not None:
+        (tmp_path / "flood.csv").write_text(text)
+    data = inflow_scenes.channel(2, 0.02, velocity=None, discharge="flood.csv")
+    proc = mps.run_cli("check", inflow_scenes.write(tmp_path / "channel.yaml", data))
+    assert proc.returncode == 2
+    message = " ".join(mps.assert_one_paragraph_error(proc.stderr).split())
+    assert "scene.inflows.0" in message and needle in message
