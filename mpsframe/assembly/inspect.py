@@ -286,6 +286,9 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     buffer = f", inflow buffer {p['inflow_buffer']}" if "inflow_buffer" in p else ""
     lines.append(f"  particles     fluid {p.get('fluid', 0)}, wall {p.get('wall', 0)}, dummy {p.get('dummy', 0)}{buffer}"
                  f" (total {built} at the start{left})")
+    per_inflow = summary.get("inflow_particles") or {}
+    if len(per_inflow) > 1 and entered:
+        lines.append("  inflows       entered through " + ", ".join(f"'{k}' {v}" for k, v in per_inflow.items()))
     for name, count in (summary.get("inflow_backflow") or {}).items():
         if count:
             lines.append(f"  inflows       up to {count} fluid particles stood more than l0 behind the face of inflow "

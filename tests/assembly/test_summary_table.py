@@ -27,6 +27,14 @@ def test_fluid_that_entered_through_an_inflow_is_named():
            "10 fluid left through the open outlet, 170 remain)" in text
 
 
+def test_several_inflows_are_named_with_what_each_let_in():
+    summary = _summary(190)
+    summary.update(injected_particles=40, inflow_particles={"main": 28, "side": 12})
+    assert "  inflows       entered through 'main' 28, 'side' 12" in summary_table(summary)
+    summary.update(injected_particles=28, inflow_particles={"main": 28})
+    assert "entered through 'main'" not in summary_table(summary)  # one inflow: the particles line says it
+
+
 def test_nothing_removed():
     text = summary_table(_summary(150))
     assert "(total 150 at the start)" in text and "outlet" not in text
