@@ -196,10 +196,6 @@ class Inflow(Strict):
         ts, qs = zip(*self.discharge)
         return float(np.interp(t, ts, qs))
 
-    def knots(self) -> list[float]:
-        """Times (s) where the hydrograph's rate changes slope (none for a constant)."""
-        return [float(p[0]) for p in self.discharge] if isinstance(self.discharge, list) else []
-
     def volume_by(self, t: float, area: float) -> float:
         """Volume (m^3; m^2 in 2D) that has entered from t = 0 to ``t`` (s): the exact
         integral of the piecewise-linear rate."""

@@ -66,29 +66,33 @@ class InflowBuffer:
         """Rows of lattice points on the face."""
         return int(self.rows.max()) + 1 if self.per_layer else 0
 
-    def entry_rows(self, rate: float) -> int:
+    def entry_rows(self, rate):
         """Rows, from the lowest, that the water enters through at discharge ``rate`` (m^2/s
-        in 2D, m^3/s in 3D): all for entry 'face'; for 'critical' the ceiling of h_c / l0
-        (at least 1), q = rate over the lowest row's width."""
-        rows = self.rows
+        in 2D, m^3/s in 3D; a number or an array): all for entry 'face'; for 'critical' the
+        ceiling of h_c / l0 (at least 1), q = rate over the lowest row's width."""
         top = self.row_count
-        if not self.critical or not rows.size:
-            return top
-        width = np.count_nonzero(rows == 0) * self.l0 ** (self.across.shape[1] - 2)  # m (1 in 2D)
-        h_c = ((rate / width) ** 2 / self.gravity) ** (1.0 / 3.0)
-        return int(min(max(math.ceil(h_c / self.l0 - TIE), 1), top))
+        if not self.critical or not top:
+            return top if np.ndim(rate) == 0 else np.full(np.shape(rate), top)
+        h_c = ((np.asarray(rate, float) / self._bottom_width()) ** 2 / self.gravity) ** (1.0 / 3.0)
+        rows = np.clip(np.ceil(h_c / self.l0 - TIE), 1, top).astype(np.int64)
+        return int(rows) if rows.ndim == 0 else rows
 
-    def entry_area(self, rate: float) -> float:
-        """Area (m^2 in 3D, m in 2D) the water enters through at discharge ``rate``."""
-        return int(np.count_nonzero(self.rows < self.entry_rows(rate))) * self.l0 ** (self.across.shape[1] - 1)
+    def entry_area(self, rate):
+        """Area (m^2 in 3D, m in 2D) the water enters through at discharge ``rate`` (a
+        number or an array)."""
+        below = np.concatenate(([0], np.cumsum(np.bincount(self.rows, minlength=self.row_count))))
+        area = below[self.entry_rows(rate)] * self.l0 ** (self.across.shape[1] - 1)
+        return float(area) if np.ndim(area) == 0 else area
 
     def row_thresholds(self) -> np.ndarray:
         """Discharges (m^2/s, m^3/s) at which entry 'critical' opens its k-th row above the
         first, k = 1 ..: where h_c = k l0."""
-        rows = self.rows
-        width = np.count_nonzero(rows == 0) * self.l0 ** (self.across.shape[1] - 2)
         k = np.arange(1, max(self.row_count, 1))
-        return width * np.sqrt(self.gravity * (k * self.l0) ** 3)
+        return self._bottom_width() * np.sqrt(self.gravity * (k * self.l0) ** 3)
+
+    def _bottom_width(self) -> float:
+        """Width (m) of the face's lowest row of points; 1 in 2D (per unit width)."""
+        return float(np.count_nonzero(self.rows == 0) * self.l0 ** (self.across.shape[1] - 2))
 
     @property
     def normal(self) -> np.ndarray:
@@ -194,18 +198,19 @@ def travelled_by(inflow: Inflow, buffer: InflowBuffer, t: float) -> float:
         return 0.0
     if not buffer.critical:
         return inflow.volume_by(t, buffer.area) / buffer.area
-    times = {0.0, t}
-    q = inflow.discharge if isinstance(inflow.discharge, list) else [[0.0, inflow.discharge]]
-    thresholds = buffer.row_thresholds()
-    for (ta, qa), (tb, qb) in zip(q, q[1:]):
-        times.update(ta + (qk - qa) / (qb - qa) * (tb - ta) for qk in thresholds if min(qa, qb) < qk < max(qa, qb))
-    times.update(inflow.knots())
-    cuts = sorted(c for c in times if 0.0 <= c <= t)
-    total = 0.0
-    for a, b in zip(cuts, cuts[1:]):
-        area = buffer.entry_area(inflow.rate_at(0.5 * (a + b), buffer.area))
-        total += (inflow.volume_by(b, buffer.area) - inflow.volume_by(a, buffer.area)) / area
-    return total
+    q = np.array(inflow.discharge if isinstance(inflow.discharge, list) else [[0.0, inflow.discharge]], float)
+    ts, qs = q[:, 0], q[:, 1]
+    # the rate is linear between the hydrograph's knots and the times it crosses a threshold
+    qk = buffer.row_thresholds()[None, :]
+    qa, qb, ta, tb = qs[:-1, None], qs[1:, None], ts[:-1, None], ts[1:, None]
+    between = (np.minimum(qa, qb) < qk) & (qk < np.maximum(qa, qb))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossings = np.where(between, ta + (qk - qa) / (qb - qa) * (tb - ta), np.nan)
+    cuts = np.unique(np.concatenate(([0.0, t], ts, crossings[np.isfinite(crossings)])))
+    cuts = cuts[(cuts >= 0.0) & (cuts <= t)]
+    rates = np.interp(cuts, ts, qs)  # held beyond the ends, as rate_at
+    area = buffer.entry_area(np.interp(0.5 * (cuts[1:] + cuts[:-1]), ts, qs))  # constant on each piece
+    return float(np.sum(0.5 * (rates[1:] + rates[:-1]) * np.diff(cuts) / area))
 
 
 def inside_buffers(buffers: list[InflowBuffer], p: np.ndarray) -> np.ndarray:
