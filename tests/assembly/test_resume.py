@@ -212,6 +212,7 @@ def test_an_interrupt_inside_a_step_keeps_the_last_whole_step(stepped_scene, tmp
     assert second.get("injected_particles", 0) == whole.get("injected_particles", 0)
     if collapse.name == "channel.yaml":  # one layer of 5 entered, in the interrupted step
         assert whole["injected_particles"] == 5 and summary["injected_particles"] == 0
+        assert summary["inflow_particles"] == {"inlet": 0} and second["inflow_particles"] == {"inlet": 5}
     with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(tmp_path / "split" / rundir.FINAL_STATE_FILE) as b:
         for key in ("x", "v", "p"):
             np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
