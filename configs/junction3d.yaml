@@ -1,7 +1,8 @@
 # Two inflows meeting at a right-angled channel junction (3D): a main channel 0.3 m wide
 # along x takes a side channel 0.2 m wide from the south at x = 1.0-1.2 m; each is fed
-# 0.01 m^3/s through an inflow face 0.2 m deep (scene.inflows), and the joined flow leaves
-# through the open end at x = 3 m.  Sections measure what each branch brings and what
+# 0.01 m^3/s through an inflow face 0.2 m deep (scene.inflows), entering at its critical
+# depth (entry: critical: the face's lowest 3 and 4 rows, not water falling from 0.2 m
+# into the dry channels), and the joined flow leaves through the open end at x = 3 m.  Sections measure what each branch brings and what
 # leaves; `mpsframe report RUN_DIR` draws them beside the prescribed inflows and the
 # shallow-water model of the same plan (report.shallow_water).  No measurements: a
 # check of volume (the outlet carries the sum once the junction's pool stands) and of
@@ -24,9 +25,10 @@ scene:
     - {type: box, min: [-1.0, -2.0, -1.0], max: [=x_join, 0.0, 1.0]}                        # south wall, upstream
     - {type: box, min: [=x_join + side_width, -2.0, -1.0], max: [=length + 1, 0.0, 1.0]}    # south wall, downstream
   inflows:
-    - {name: main, direction: +x, at: 0.0, min: [0.0, 0.0], max: [=width, =face_depth], discharge: =q}
+    - {name: main, direction: +x, at: 0.0, min: [0.0, 0.0], max: [=width, =face_depth], discharge: =q,
+       entry: critical}
     - {name: side, direction: +y, at: =-side_length, min: [=x_join, 0.0], max: [=x_join + side_width, =face_depth],
-       discharge: =q}
+       discharge: =q, entry: critical}
   gauges:
     - {name: main, position: [0.6, =0.5 * width], bed: 0.0}
     - {name: side, position: [=x_join + 0.5 * side_width, -0.4], bed: 0.0}
