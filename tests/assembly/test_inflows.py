@@ -106,6 +106,10 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     first = run_simulation(resolve_file(scene), tmp_path / "split", progress=False, max_steps=40)
     assert first["status"] == "stopped" and 0 < first["injected_particles"] < whole["injected_particles"]
     split = tmp_path / "split"
+    if entry == "face":  # as a run saved before the per-inflow count: its whole layers give it back
+        summary = rundir.read_summary(split)
+        del summary["inflow_particles"]
+        rundir.write_summary(split, summary)
     second = run_simulation(resolve_file(split / rundir.CONFIG_FILE), split, progress=False,
                             resume=load_resume_point(split))
     assert second["status"] == "completed" and second["steps"] == whole["steps"]
