@@ -13,6 +13,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from mpsframe.config.files import read_text
+
 
 class HydrographFileError(ValueError):
     """The file cannot be read as a hydrograph; ``str()`` says where and why."""
@@ -21,12 +23,7 @@ class HydrographFileError(ValueError):
 def read_hydrograph(path: Path) -> list[list[float]]:
     """``[[t, Q], ...]`` from the CSV file ``path`` (module docstring)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise HydrographFileError(f"the hydrograph file {path} does not exist") from None
-    except OSError as exc:
-        raise HydrographFileError(f"the hydrograph file {path} cannot be read: {exc.strerror}") from None
+    text = read_text(path, "the hydrograph file", HydrographFileError)
     rows: list[list[float]] = []
     seen_data = False
     for number, cells in enumerate(csv.reader(text.splitlines()), start=1):

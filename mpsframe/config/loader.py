@@ -9,6 +9,7 @@ from typing import Any, Iterable
 import yaml
 from pydantic import ValidationError
 
+from mpsframe.config.files import read_text
 from mpsframe.config.hydrograph_file import HydrographFileError, read_hydrograph
 from mpsframe.config.models import Config
 
@@ -39,11 +40,9 @@ def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
     """Parse ``path``; returns the data and a map from key paths to line numbers."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ConfigError(f"config file {path} does not exist.") from None
-    except OSError as exc:
-        raise ConfigError(f"config file {path} cannot be read: {exc.strerror}.") from None
+        text = read_text(path, "config file", ConfigError)
+    except ConfigError as exc:
+        raise ConfigError(f"{exc}.") from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
