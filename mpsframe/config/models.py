@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from mpsframe.config.report import ReportConfig
 
@@ -145,6 +145,7 @@ class Inflow(Strict):
     discharge: float | list[Annotated[list[float], Field(min_length=2, max_length=2)]] | None = Field(
         None, description="water through the face: m^3/s (3D) or m^2/s (2D), a constant, [[t, Q], ...] or the name "
                           "of a CSV file of t, Q rows (relative to the scene file)")
+    _table: Any = PrivateAttr(default=None)  # hydrograph_table's arrays and the list they came from
     entry: Literal["face", "critical"] = Field(
         "face", description="face: through the whole face; critical: through its lowest rows, the critical depth "
                             "of the discharge (needs discharge)")
@@ -193,7 +194,7 @@ class Inflow(Strict):
             return self.velocity * area
         if not isinstance(self.discharge, list):
             return float(self.discharge)
-        ts, qs = zip(*self.discharge)
+        ts, qs, _ = self.hydrograph_table()
         return float(np.interp(t, ts, qs))
 
     def volume_by(self, t: float, area: float) -> float:
@@ -201,10 +202,31 @@ class Inflow(Strict):
         integral of the piecewise-linear rate."""
         if not isinstance(self.discharge, list):
             return self.rate_at(0.0, area) * t
-        ts, qs = (np.array(c, float) for c in zip(*self.discharge))
-        knots = np.concatenate(([0.0], ts[(ts > 0.0) & (ts < t)], [t]))
-        rates = np.interp(knots, ts, qs)
-        return float(np.sum(0.5 * (rates[1:] + rates[:-1]) * np.diff(knots)))
+        return self._integral_to(t) - self._integral_to(0.0)
+
+    def hydrograph_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, Q, the volume since the first point at each t) of the hydrograph as arrays,
+        built once while ``discharge`` is the same list (a long station record is then read
+        in microseconds a step)."""
+        q = self.discharge if isinstance(self.discharge, list) else [[0.0, float(self.discharge or 0.0)]]
+        cached = self._table
+        if cached is None or cached[0] is not q:
+            ts, qs = (np.array(c, float) for c in zip(*q))
+            passed = np.concatenate(([0.0], np.cumsum(0.5 * (qs[1:] + qs[:-1]) * np.diff(ts))))
+            self._table = cached = (q, ts, qs, passed)
+        return cached[1], cached[2], cached[3]
+
+    def _integral_to(self, t: float) -> float:
+        """The rate's integral from the hydrograph's first point to ``t`` (s), held beyond its
+        ends (negative before the first point)."""
+        ts, qs, passed = self.hydrograph_table()
+        if t <= ts[0]:
+            return (t - ts[0]) * qs[0]
+        if t >= ts[-1]:
+            return passed[-1] + (t - ts[-1]) * qs[-1]
+        k = int(np.searchsorted(ts, t, side="right")) - 1
+        q_t = qs[k] + (qs[k + 1] - qs[k]) * (t - ts[k]) / (ts[k + 1] - ts[k])
+        return passed[k] + 0.5 * (qs[k] + q_t) * (t - ts[k])
 
 
 class FluidBox(MinMax):

@@ -198,8 +198,7 @@ def travelled_by(inflow: Inflow, buffer: InflowBuffer, t: float) -> float:
         return 0.0
     if not buffer.critical:
         return inflow.volume_by(t, buffer.area) / buffer.area
-    q = np.array(inflow.discharge if isinstance(inflow.discharge, list) else [[0.0, inflow.discharge]], float)
-    ts, qs = q[:, 0], q[:, 1]
+    ts, qs, _ = inflow.hydrograph_table()
     # the rate is linear between the hydrograph's knots and the times it crosses a threshold
     qk = buffer.row_thresholds()[None, :]
     qa, qb, ta, tb = qs[:-1, None], qs[1:, None], ts[:-1, None], ts[1:, None]
