@@ -87,7 +87,7 @@ def inflow_phase(sim) -> Callable[[float], None]:
             x, v = st["x"], st["v"]
             s0 = b.sign * x[own, b.axis]
             front1 = b.front(d1)
-            k = np.rint((front1 - (s0 + advance)) / b.l0)  # layer number at t1, counted from the front
+            k = b.layer_of(s0 + advance, d1)  # layer number at t1, counted from the front
             crossing = k < 0
             wraps, odd = divmod(int(crossing.sum()), b.per_layer)
             if odd or not np.array_equal(np.unique(k), np.arange(-wraps, b.layers - wraps)):
@@ -106,7 +106,7 @@ def inflow_phase(sim) -> Callable[[float], None]:
                 st.arrays[name] = st[name].copy()
             kept = np.maximum(k, 0).astype(np.int64)
             st["type"][own] = np.where(entering, FLUID, layer_types(kept, b.wall_layers))
-            st["depth"][own] = np.where(entering, 0.0, (kept + 0.5) * b.l0)
+            st["depth"][own] = np.where(entering, 0.0, b.layer_depth(kept))
             gone = own[entering]
             st["inflow"][gone] = 0
             st["normal"][gone] = 0.0

@@ -112,7 +112,8 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
         for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows):  # normals and depths from where it stands
             own = number == b.number
             arrays["normal"][own] = b.normal
-            arrays["depth"][own] = b.front(travelled_by(f, b, point.t)) + 0.5 * b.l0 - b.sign * arrays["x"][own, b.axis]
+            k = b.layer_of(b.sign * arrays["x"][own, b.axis], travelled_by(f, b, point.t))
+            arrays["depth"][own] = b.layer_depth(k)
     st.arrays.clear()
     st.arrays.update(arrays)
     st.generation += 1

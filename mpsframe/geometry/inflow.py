@@ -152,7 +152,17 @@ class InflowBuffer:
         x = np.concatenate([self.layer_points(front - k * self.l0)[keep] for k in ks]) if count else \
             np.zeros((0, self.across.shape[1]))
         k_of = np.repeat(ks, int(keep.sum()))
-        return x, layer_types(k_of, self.wall_layers), (k_of + 0.5) * self.l0
+        return x, layer_types(k_of, self.wall_layers), self.layer_depth(k_of)
+
+    def layer_depth(self, k):
+        """Depth (m) of layer ``k`` (0 = the front) below the buffer's moving surface, the
+        wall surface the fluid sees l0/2 ahead of the front layer."""
+        return (np.asarray(k) + 0.5) * self.l0
+
+    def layer_of(self, s, travelled: float):
+        """Layer number (0 = the front) of points standing at s (m, along the normal) once
+        the buffer has travelled ``travelled`` (m)."""
+        return np.rint((self.front(travelled) - np.asarray(s)) / self.l0).astype(np.int64)
 
 
 def layer_types(k: np.ndarray, wall_layers: int) -> np.ndarray:
