@@ -97,16 +97,15 @@ def inflow_lines(scene, buffers, t0: float, t1: float) -> list[str]:
     unit, vol = ("m^2/s", "m^2") if d == 2 else ("m^3/s", "m^3")
     for f, b in zip(scene.inflows, buffers):
         area = b.area
+        peak = max(q for _, q in f.discharge) if isinstance(f.discharge, list) else f.discharge
         if f.velocity is not None:
             rate = f"{f.velocity:g} m/s = {f.rate_at(0.0, area):.4g} {unit}"
         elif isinstance(f.discharge, list):
-            peak = max(q for _, q in f.discharge)
             rate = f"hydrograph of {len(f.discharge)} points, peak {peak:.4g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
         else:
-            rate = f"{f.discharge:g} {unit} ({f.discharge / b.entry_area(f.discharge):.3g} m/s)"
+            rate = f"{peak:g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
         if b.critical:
-            top = max(q for _, q in f.discharge) if isinstance(f.discharge, list) else f.discharge
-            rate += f", entering at its critical depth: up to {b.entry_rows(top)} of the face's {b.row_count} rows"
+            rate += f", entering at its critical depth: up to {b.entry_rows(peak)} of the face's {b.row_count} rows"
         entered = f.volume_by(t1, area) - f.volume_by(t0, area)
         per = b.l0 ** d
         out.append(f"inflow     {f.name}: {'xyz'[f.axis]} = {f.at:g} m along {f.direction}, {b.per_layer} particles a "

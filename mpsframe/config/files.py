@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 
-def read_text(path: Path, what: str, error: type[Exception]) -> str:
-    """The text of ``path``; ``error`` with "<what> <path> does not exist" (or "cannot be
+def read_text(path: Path, what: str, error: Callable[[str], Exception]) -> str:
+    """The text of ``path``; raises ``error("<what> <path> does not exist")`` (or "cannot be
     read: ...") when it cannot be had."""
     try:
         return Path(path).read_text()

@@ -39,10 +39,7 @@ def _line_map(node: yaml.Node, path: tuple = (), out: LineMap | None = None) -> 
 def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
     """Parse ``path``; returns the data and a map from key paths to line numbers."""
     path = Path(path)
-    try:
-        text = read_text(path, "config file", ConfigError)
-    except ConfigError as exc:
-        raise ConfigError(f"{exc}.") from None
+    text = read_text(path, "config file", lambda message: ConfigError(f"{message}."))
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
