@@ -1,6 +1,6 @@
 # A flood hydrograph routed along a dry channel (2D): water enters at x = 0 through an
 # inflow face (scene.inflows) as a triangular hydrograph, 0 -> 0.08 m^2/s at 2 s -> 0 at
-# 8 s (0.32 m^2 per unit width in all), and runs 12 m over a bed with Manning's
+# 8 s (0.32 m^2 per unit width in all), at its critical depth (entry: critical), and runs 12 m over a bed with Manning's
 # n = 0.0125 (the CADAM flume's) to an open end.  Three sections and gauges record the
 # wave as it flattens and slows; `mpsframe report RUN_DIR` draws them beside the
 # shallow-water (de Saint-Venant) model of the same channel, friction and inflow, which
@@ -8,7 +8,7 @@
 # it; docs/validation/inflows.md has the comparison.
 parameters:
   length: 12.0        # m, the channel's open end
-  face_depth: 0.15    # m, the inflow face (the wave leaves it about 0.09 m deep at its peak)
+  face_depth: 0.15    # m, the inflow face; water enters through its lowest rows, h_c = (q^2/g)^(1/3) deep (0.087 m at the peak)
 scene:
   name: flood2d
   dimension: 2
@@ -17,7 +17,7 @@ scene:
     - {type: box, min: [-1.0, -1.0], max: [=length + 1, 0.0]}  # the bed, under the inflow's buffer too
   inflows:
     - {name: flood, direction: +x, at: 0.0, min: [0.0], max: [=face_depth],
-       discharge: [[0.0, 0.0], [2.0, 0.08], [8.0, 0.0]]}
+       entry: critical, discharge: [[0.0, 0.0], [2.0, 0.08], [8.0, 0.0]]}
   gauges:
     - {name: x2, position: [2.0], bed: 0.0}
     - {name: x6, position: [6.0], bed: 0.0}
