@@ -16,7 +16,7 @@ from pydantic import ValidationError
 
 from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
-from mpsframe.config.models import Config
+from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, SECTION_FIELDS, Sink
@@ -95,7 +95,7 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
     n = cfg.numerics
     g = [float(c) for c in cfg.physics.gravity]
     for k, f in enumerate(cfg.scene.inflows):
-        if f.entry == "critical" and (any(g[:-1]) or g[-1] >= 0):
+        if f.entry == "critical" and downward_g(g) is None:
             raise ConfigError(f"invalid config: {format_location(('scene', 'inflows', k, 'entry'), lines, source)}: "
                               f"inflow '{f.name}' enters at its critical depth, which needs gravity along the last "
                               f"axis, pointing down (physics.gravity is {g}); use entry 'face'.")

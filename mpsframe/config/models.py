@@ -385,6 +385,14 @@ def _check_solid_dimension(s, d: int, where: str) -> None:
 
 
 # -- physics and numerics ------------------------------------------------------------------
+def downward_g(gravity) -> float | None:
+    """g (m/s^2) when ``gravity`` points straight down the last axis, else None.  The
+    models that stand water in columns on a bed (Manning's bed stress, the critical
+    entry of an inflow, the shallow-water model) need it so."""
+    *plan, vertical = (float(c) for c in gravity)
+    return -vertical if vertical < 0 and not any(plan) else None
+
+
 class Physics(Strict):
     rho: float = Field(1000.0, gt=0, description="density, kg/m^3")
     nu: float = Field(1.01e-6, ge=0, description="kinematic viscosity, m^2/s")

@@ -31,6 +31,7 @@ from typing import Callable
 
 import numpy as np
 
+from mpsframe.config.models import downward_g
 from mpsframe.geometry.sdf import scene_distance
 
 DRY_M = 1e-6  # depth below which a cell holds no momentum, m
@@ -96,9 +97,9 @@ def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
     down the last axis.  ``inflow_areas``: per inflow, the face area (m^2, m in a
     channel) its water entered through in the particle run as a function of the rate
     (report/inflow_faces.py); by default the face's geometric extent."""
-    gravity = np.asarray(gravity, float)
-    if np.any(gravity[:-1] != 0) or gravity[-1] >= 0:
-        raise ValueError(f"needs gravity along the last axis, pointing down (physics.gravity is {gravity.tolist()})")
+    if downward_g(gravity) is None:
+        raise ValueError("needs gravity along the last axis, pointing down "
+                         f"(physics.gravity is {[float(c) for c in gravity]})")
     lo, hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)
     plan = scene.dimension - 1
     axes = []

@@ -7,9 +7,9 @@ axes).  Usage: ``friction: {type: manning, n: 0.0125}``.
 """
 from __future__ import annotations
 
-import numpy as np
 from pydantic import Field
 
+from mpsframe.config.models import downward_g
 from mpsframe.core.bed_friction import apply_manning_friction, column_depths
 from mpsframe.stages.base import BuildContext, Stage, StageParams
 from mpsframe.stages.registry import register
@@ -29,14 +29,13 @@ class Manning(Stage):
     writes = ("v", "column_depth")
 
     def scene_problem(self, config) -> str | None:
-        g = np.asarray(config.physics.gravity, float)
-        if np.any(g[:-1] != 0) or g[-1] >= 0:
-            return f"needs gravity along the last axis, pointing down (physics.gravity is {g.tolist()})"
+        if downward_g(config.physics.gravity) is None:
+            return ("needs gravity along the last axis, pointing down "
+                    f"(physics.gravity is {[float(c) for c in config.physics.gravity]})")
         return None
 
     def build(self, ctx: BuildContext):
-        g = np.asarray(ctx.gravity, float)
-        n, l0, gm = self.params.n, ctx.l0, float(-g[-1])
+        n, l0, gm = self.params.n, ctx.l0, downward_g(ctx.gravity)
         cell = self.params.column_cell * l0
 
         def rub(state, nbrs, dt):
