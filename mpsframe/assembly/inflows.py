@@ -6,13 +6,19 @@ is put where it stands at the end of the step, t + dt, moving at the step's mean
 that speed (the approach term of b_ij, mpsframe/core/boundary.py).  The layers that
 cross the face during the step become fluid particles at their start-of-step places
 with that speed, so the step's own motion carries them across, and as many layers are
-added at the back.  The buffer's place is a function of the volume entered alone
-(``travelled_by``), so a resumed run puts it back where it was.  Water that rises above
+added at the back.  The distance the buffer has travelled, ``Simulation.travel``,
+fixes its place, and a resumed run takes it from the summary, so the buffer stands
+where it stood.  Through the whole face it is the volume entered over the face's area
+(``travelled_by``).  With entry 'critical' it grows each step by the volume the step
+brings over the area it enters through; the layers then enter with the rows open when
+they cross, which the step's area did not always cover, so the volume that has run
+ahead of the hydrograph (or behind it) is repaid over ``RELAX_S``.  Water that rises above
 the face downstream runs back over the buffer; each step a layer enters, the fluid more
 than l0 behind the face (over its extent) is counted, and the run's summary names the
 largest count (``Simulation.backflow``).  With entry 'critical' only the crossing
-layer's rows below the critical depth of the rate at t + dt enter; its rows above go
-round to the back of the buffer, and only the entering rows are added there.
+layer's rows below the critical depth of the rate at t + dt enter, or below the water
+standing just downstream at t if it is deeper; its rows above go round to the back of
+the buffer, and only the entering rows are added there.
 """
 from __future__ import annotations
 
@@ -22,6 +28,11 @@ import numpy as np
 
 from mpsframe.core.fields import FLUID
 from mpsframe.geometry.inflow import layer_types, travelled_by
+
+
+# s: with entry 'critical' the rows change while a layer is on its way, so the layers that enter
+# carry a little more or less than the hydrograph; each step repays this share of dt / RELAX_S
+RELAX_S = 0.2
 
 
 class InflowFailure(RuntimeError):
@@ -67,6 +78,10 @@ def inflow_phase(sim) -> Callable[[float], None]:
     st = sim.state
     pairs = [(f, b) for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows) if b.per_layer]
     cache = {"generation": None, "members": []}
+    start = sim.res.config.run.start_time
+    # the volume (m^2, m^3) the front layer of a critical entry's buffer stands for at the start
+    heads = {b.name: b.phase(travelled_by(f, b, start)) * b.entry_area(f.rate_at(start, b.area))
+             for f, b in pairs if b.critical}
 
     def members():
         if cache["generation"] != st.generation:
@@ -76,8 +91,20 @@ def inflow_phase(sim) -> Callable[[float], None]:
 
     def feed(dt):
         t0, t1 = sim.t, sim.t + dt
+        fluid_x = st["x"][st["type"] == FLUID] if any(b.critical for _, b in pairs) else None
         for (f, b), own in zip(pairs, members()):
-            d0, d1 = travelled_by(f, b, t0), travelled_by(f, b, t1)
+            rate = f.rate_at(t1, b.area)
+            standing = b.standing_rows(fluid_x) if b.critical else 0
+            rows = b.entry_rows(rate, standing)
+            d0 = sim.travel[b.name]
+            if not b.critical:
+                d1 = travelled_by(f, b, t1)
+            else:  # the step's volume over the area it enters through, less a share of the volume run ahead
+                area = b.entry_area(rate, standing)
+                brought = f.volume_by(t1, b.area) - f.volume_by(t0, b.area)
+                ahead = (sim.entered.get(b.name, 0) * b.l0 ** st.dim + b.phase(d0) * area
+                         - (f.volume_by(t0, b.area) - f.volume_by(start, b.area) + heads[b.name]))
+                d1 = d0 + max(brought - ahead * min(1.0, dt / RELAX_S), 0.25 * brought) / area
             layers_crossing = b.wraps(d0, d1)
             if layers_crossing >= b.layers:
                 raise InflowFailure(f"inflow '{b.name}': a step of {dt:.3g} s carries {layers_crossing} layers of "
@@ -93,7 +120,7 @@ def inflow_phase(sim) -> Callable[[float], None]:
             if odd or not np.array_equal(np.unique(k), np.arange(-wraps, b.layers - wraps)):
                 raise InflowFailure(f"inflow '{b.name}': its buffer is no longer whole layers "
                                     f"({int(crossing.sum())} particles crossing the face, {b.per_layer} per layer)")
-            rows = b.entry_rows(f.rate_at(t1, b.area))
+            sim.travel[b.name] = d1
             entering = crossing & (b.row_of(x[own]) < rows)
             k = np.where(crossing & ~entering, k + b.layers, k)  # the rows above go round to the back
             # the buffer snapped onto its lattice at t1; entering layers stay at t0 (the step moves them)

@@ -105,7 +105,8 @@ def inflow_lines(scene, buffers, t0: float, t1: float) -> list[str]:
         else:
             rate = f"{peak:g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
         if b.critical:
-            rate += f", entering at its critical depth: up to {b.entry_rows(peak)} of the face's {b.row_count} rows"
+            rate += (f", entering at its critical depth: up to {b.entry_rows(peak)} of the face's {b.row_count} rows, "
+                     "more where the water downstream stands deeper")
         entered = f.volume_by(t1, area) - f.volume_by(t0, area)
         per = b.l0 ** d
         out.append(f"inflow     {f.name}: {'xyz'[f.axis]} = {f.at:g} m along {f.direction}, {b.per_layer} particles a "

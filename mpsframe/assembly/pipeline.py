@@ -28,6 +28,7 @@ from mpsframe.core.operators import compute_laplacian_vector, compute_number_den
 from mpsframe.core.skin import count_outrun, local_skins
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
 from mpsframe.core.state import NeighbourList, ParticleState
+from mpsframe.geometry.inflow import travelled_by
 from mpsframe.geometry.lattice import ParticleSet, build_particles
 from mpsframe.stages.base import BuildContext
 
@@ -148,6 +149,9 @@ class Simulation:
     removed: int = 0  # fluid particles removed through an open domain boundary
     injected: int = 0  # fluid particles that entered through the inflows
     entered: dict[str, int] = field(default_factory=dict)  # the same, per inflow
+    # per inflow, the distance (m) its buffer has travelled, which fixes where it stands
+    # (geometry/inflow.py); it grows each step (assembly/inflows.py)
+    travel: dict[str, float] = field(default_factory=dict)
     # per inflow, the most fluid particles seen more than l0 behind its face (water that rose
     # above the face and ran back over the buffer; assembly/inflows.py)
     backflow: dict[str, int] = field(default_factory=dict)
@@ -219,6 +223,7 @@ def build_simulation(res: Resolved) -> Simulation:
         state.arrays["inflow"] = particles.inflow
     sim = Simulation(res, ctx, particles, state, [], t=cfg.run.start_time)
     sim.entered = {f.name: 0 for f in cfg.scene.inflows}
+    sim.travel = {b.name: travelled_by(f, b, cfg.run.start_time) for f, b in zip(cfg.scene.inflows, particles.inflows)}
     sim.phases = _assemble_phases(sim)
     for ph in sim.phases:
         state.ensure(f for f in ph.reads + ph.writes if f not in state)

@@ -106,13 +106,17 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
     arrays["type"] = saved_type
     for name in ("x", "v", "p"):
         arrays[name] = np.ascontiguousarray(point.arrays[name], dtype=np.float64)
+    saved_travel = point.previous.get("inflow_travel_m") or {}
+    sim.travel = {b.name: float(saved_travel[b.name]) if b.name in saved_travel
+                  else travelled_by(f, b, point.t)  # a run saved before the travel was recorded
+                  for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows)}
     if saved_buffer.any():
         number = point.arrays["inflow"].astype(np.int16)
         arrays["inflow"] = number
-        for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows):  # normals and depths from where it stands
+        for b in sim.particles.inflows:  # normals and depths from where it stands
             own = number == b.number
             arrays["normal"][own] = b.normal
-            k = b.layer_of(b.sign * arrays["x"][own, b.axis], travelled_by(f, b, point.t))
+            k = b.layer_of(b.sign * arrays["x"][own, b.axis], sim.travel[b.name])
             arrays["depth"][own] = b.layer_depth(k)
     st.arrays.clear()
     st.arrays.update(arrays)

@@ -51,6 +51,7 @@ class StepStart:
     removed: int
     injected: int
     entered: dict[str, int]
+    travel: dict[str, float]
     t: float
     step_index: int
 
@@ -58,7 +59,7 @@ class StepStart:
     def of(cls, sim: Simulation) -> "StepStart":
         st = sim.state
         return cls(dict(st.arrays), {k: st[k].copy() for k in rundir.STATE_KEYS if k in st},
-                   sim.removed, sim.injected, dict(sim.entered), sim.t, sim.step_index)
+                   sim.removed, sim.injected, dict(sim.entered), dict(sim.travel), sim.t, sim.step_index)
 
     def restore(self, sim: Simulation) -> None:
         sim.state.arrays.clear()
@@ -66,7 +67,7 @@ class StepStart:
         sim.state.arrays.update(self.saved)
         sim.state.generation += 1  # newer than any cached particle index: they are rebuilt
         sim.removed, sim.injected, sim.t, sim.step_index = self.removed, self.injected, self.t, self.step_index
-        sim.entered = dict(self.entered)
+        sim.entered, sim.travel = dict(self.entered), dict(self.travel)
 
 
 # -- the loop ----------------------------------------------------------------------------------------

@@ -120,6 +120,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         # per inflow: the particles that entered through it
         "inflow_particles": ({name: sim.entered.get(name, 0) for name in (f.name for f in cfg.scene.inflows)}
                              if sim else {}),
+        # per inflow: the distance (m) its buffer has travelled, where a resumed run puts it back
+        "inflow_travel_m": dict(sim.travel) if sim else {},
         # per inflow: the most fluid particles seen behind its face (0: none ran back)
         "inflow_backflow": ({name: sim.backflow.get(name, 0) for name in (f.name for f in cfg.scene.inflows)}
                             if sim else {}),

@@ -148,7 +148,7 @@ class Inflow(Strict):
     _table: Any = PrivateAttr(default=None)  # hydrograph_table's arrays and the list they came from
     entry: Literal["face", "critical"] = Field(
         "face", description="face: through the whole face; critical: through its lowest rows, the critical depth "
-                            "of the discharge (needs discharge)")
+                            "of the discharge or the water standing downstream if deeper (needs discharge)")
 
     @model_validator(mode="after")
     def _one_rate(self):

@@ -16,11 +16,15 @@ new layer is added at the back (mpsframe/assembly/inflows.py).  So every particl
 that enters carries l0^D of volume, and the volume entered is exact to one layer.
 
 With ``entry: critical`` only the layer's lowest rows enter: as many as the critical
-depth h_c = (q^2/g)^(1/3) of the discharge q per unit width fills (at least one).  The
-rows above stay walls and go round to the back of the buffer.  The piston then moves
-at Q over the entering rows' area, so ``travelled`` is the integral of Q / A(Q), A
-constant between the times the hydrograph crosses a row's threshold
-q_k = sqrt(g (k l0)^3) (``travelled_by``).
+depth h_c = (q^2/g)^(1/3) of the discharge q per unit width fills (at least one), or,
+where the water standing just downstream of the face is deeper, as many as it fills
+(``standing_rows``): the water then enters below the surface it meets, at Q over that
+area, as a subcritical inflow boundary takes its depth from downstream.  The rows above
+stay walls and go round to the back of the buffer.  The piston moves at Q over the
+entering rows' area, step by step in the run (mpsframe/assembly/inflows.py); where
+those rows follow the rate alone, ``travelled`` is the integral of Q / A(Q), A constant
+between the times the hydrograph crosses a row's threshold q_k = sqrt(g (k l0)^3)
+(``travelled_by``, which places the buffer at the start).
 """
 from __future__ import annotations
 
@@ -66,23 +70,55 @@ class InflowBuffer:
         """Rows of lattice points on the face."""
         return int(self.rows.max()) + 1 if self.per_layer else 0
 
-    def entry_rows(self, rate):
+    def entry_rows(self, rate, standing: int = 0):
         """Rows, from the lowest, that the water enters through at discharge ``rate`` (m^2/s
         in 2D, m^3/s in 3D; a number or an array): all for entry 'face'; for 'critical' the
-        ceiling of h_c / l0 (at least 1), q = rate over the lowest row's width."""
+        ceiling of h_c / l0 (at least 1), q = rate over the lowest row's width, or the
+        ``standing`` rows the water downstream fills if more."""
         top = self.row_count
         if not self.critical or not top:
             return top if np.ndim(rate) == 0 else np.full(np.shape(rate), top)
         h_c = ((np.asarray(rate, float) / self._bottom_width()) ** 2 / self.gravity) ** (1.0 / 3.0)
-        rows = np.clip(np.ceil(h_c / self.l0 - TIE), 1, top).astype(np.int64)
+        rows = np.clip(np.maximum(np.ceil(h_c / self.l0 - TIE), standing), 1, top).astype(np.int64)
         return int(rows) if rows.ndim == 0 else rows
 
-    def entry_area(self, rate):
+    def entry_area(self, rate, standing: int = 0):
         """Area (m^2 in 3D, m in 2D) the water enters through at discharge ``rate`` (a
-        number or an array)."""
+        number or an array), with ``standing`` rows filled downstream (``entry_rows``)."""
         below = np.concatenate(([0], np.cumsum(np.bincount(self.rows, minlength=self.row_count))))
-        area = below[self.entry_rows(rate)] * self.l0 ** (self.across.shape[1] - 1)
+        area = below[self.entry_rows(rate, standing)] * self.l0 ** (self.across.shape[1] - 1)
         return float(area) if np.ndim(area) == 0 else area
+
+    def area_into(self, rate: float, standing_depth: float) -> float:
+        """Area (m^2, m in 2D) the water enters through at discharge ``rate`` into water
+        standing ``standing_depth`` m deep downstream of the face (``entry_area``)."""
+        return self.entry_area(rate, int(self.rows_of_depth(standing_depth)))
+
+    def rows_of_depth(self, depth):
+        """Rows of the face (from the lowest) that water ``depth`` m above the face's bottom
+        edge fills, to the nearest row: 0 where it is dry, at most all of them."""
+        return np.clip(np.rint(np.asarray(depth, float) / self.l0), 0, self.row_count).astype(np.int64)
+
+    def standing_depth(self, fluid_x: np.ndarray) -> float:
+        """Depth (m) above the face's bottom edge of the water (fluid positions (N, D))
+        just downstream of the face and across its cells: their volume, l0^D a particle,
+        over the plan area of a strip 2 l0 long, each particle weighted by a hat 4 l0 wide
+        that starts at the face (the hats of a lattice's columns sum to 2 wherever it
+        stands, so the count does not jump as particles cross the strip's ends)."""
+        if not self.per_layer:
+            return 0.0
+        up = self.across.shape[1] - 1
+        ahead = self.sign * fluid_x[:, self.axis] - self.face
+        bottom = self.across[:, up].min() - 0.5 * self.l0
+        weight = np.maximum(1.0 - np.abs(ahead - 2.0 * self.l0) / (2.0 * self.l0), 0.0)
+        weight *= (fluid_x[:, up] > bottom) & self.across_face(fluid_x, 0.5 * self.l0)
+        width = np.prod([np.ptp(self.across[:, a]) + self.l0 for a in range(up) if a != self.axis])  # 1 in 2D
+        return float(weight.sum() * self.l0 ** (up + 1) / (2.0 * self.l0 * width))
+
+    def standing_rows(self, fluid_x: np.ndarray) -> int:
+        """Rows of the face that the water standing just downstream of it fills
+        (``standing_depth``, ``rows_of_depth``)."""
+        return int(self.rows_of_depth(self.standing_depth(fluid_x)))
 
     def row_thresholds(self) -> np.ndarray:
         """Discharges (m^2/s, m^3/s) at which entry 'critical' opens its k-th row above the
@@ -203,7 +239,10 @@ def build_inflow_buffers(scene: Scene, l0: float, wall_layers: int, dummy_layers
 def travelled_by(inflow: Inflow, buffer: InflowBuffer, t: float) -> float:
     """Distance (m) the buffer of ``inflow`` has moved by time ``t`` (s): the volume
     entered over the face's lattice area; with entry 'critical' the integral of the rate
-    over the entering rows' area, piecewise between the times that area changes."""
+    over the entering rows' area, piecewise between the times that area changes, as it
+    is while the water downstream stands below the critical depth (the run advances it
+    step by step, ``Simulation.travel``; this places the buffer at the start and for a
+    run saved before that was recorded)."""
     if buffer.per_layer == 0:
         return 0.0
     if not buffer.critical:

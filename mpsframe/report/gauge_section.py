@@ -192,7 +192,7 @@ def _shallow_water_gauges(rep: ReportDocument, names: list[str]):
         n = swe.manning
         if n is None:  # the run's own bed friction, if it had Manning's
             n = float(friction.get("n", 0.0)) if friction.get("type") == "manning" else 0.0
-        grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m, [b.entry_area for b in faces] if faces else None)
+        grid = shallow_water.grid_from_scene(scene, gravity, swe.cell_m, [b.area_into for b in faces] if faces else None)
     except (ValueError, TypeError) as exc:
         rep.log(f"note: no shallow-water reference: {exc}")
         return None

@@ -19,8 +19,9 @@ mass flux; friction applied implicitly, as the particle model's Manning stage do
 walls (reflecting faces); open columns just outside a ``remove_outside`` domain drain,
 as the particle scene removes what leaves.  An inflow (``scene.inflows``) is a source
 in the open cells just downstream of its face: each step it adds the volume Q dt and
-the momentum Q u_in dt there (u_in = Q over the face's area, along its normal), and the
-cells behind the face, where the particle model's buffer stands, are walls.  The model
+the momentum Q u_in dt there (u_in = Q over the area the water enters through, along
+the face's normal), and the cells behind the face, where the particle model's buffer
+stands, are walls.  The model
 knows nothing of vertical accelerations: it answers for a wave's travel, not for
 splash or a plunging overflow.
 """
@@ -41,20 +42,23 @@ DRY_M = 1e-6  # depth below which a cell holds no momentum, m
 class InflowSource:
     """Water fed into the cells ``cells`` (index arrays, as ``PlanGrid.cell_of``), each
     taking its share ``weights`` (summing to 1): ``rate(t)`` m^3/s (m^2/s in a channel)
-    entering along the unit plan ``normal`` through a face of ``area_of(rate)`` m^2 (m in
-    a channel) and ``depth`` m (which bounds the time step while the cells are still dry)."""
+    entering along the unit plan ``normal`` through a face of ``area_of(rate, standing)``
+    m^2 (m in a channel), ``standing`` the depth (m) of the water in those cells, and
+    ``depth`` m (which bounds the time step while the cells are still dry)."""
 
     cells: tuple[np.ndarray, np.ndarray]
     weights: np.ndarray
     rate: Callable[[float], float]
-    area_of: Callable[[float], float]
+    area_of: Callable[[float, float], float]
     normal: tuple[float, float]
     depth: float
 
-    def speed(self, t: float) -> float:
-        """Speed (m/s) of the water through the face at time ``t`` (s)."""
+    def speed(self, t: float, h: np.ndarray | None = None) -> float:
+        """Speed (m/s) of the water through the face at time ``t`` (s), into the depths
+        ``h`` (m, the grid's; dry if not given)."""
         rate = self.rate(t)
-        return rate / self.area_of(rate)
+        standing = 0.0 if h is None else float(np.sum(h[self.cells] * self.weights))
+        return rate / self.area_of(rate, standing)
 
 
 @dataclass
@@ -96,7 +100,8 @@ def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
     boxes stand at their tops wherever the bed is below.  ``gravity`` (m/s^2) must point
     down the last axis.  ``inflow_areas``: per inflow, the face area (m^2, m in a
     channel) its water entered through in the particle run as a function of the rate
-    (report/inflow_faces.py); by default the face's geometric extent."""
+    and the depth (m) standing downstream (``InflowBuffer.area_into``,
+    report/inflow_faces.py); by default the face's geometric extent."""
     if downward_g(gravity) is None:
         raise ValueError("needs gravity along the last axis, pointing down "
                          f"(physics.gravity is {[float(c) for c in gravity]})")
@@ -141,11 +146,11 @@ def grid_from_scene(scene, gravity, dx: float, inflow_areas=None) -> PlanGrid:
         behind, cells, weights = _inflow_cells(f, cols, axes, wall | drain, plan)
         wall |= behind
         extent = float(np.prod(np.subtract(f.max, f.min)))  # m^2 (m in a channel)
-        area_of = (lambda rate, a=extent: a) if inflow_areas is None else inflow_areas[k]
+        area_of = (lambda rate, standing, a=extent: a) if inflow_areas is None else inflow_areas[k]
         normal = [0.0, 0.0]
         normal[f.axis] = f.sign
         sources.append(InflowSource(tuple(np.unravel_index(cells, shape)), weights,
-                                    lambda t, f=f, a=area_of(0.0): f.rate_at(t, a), area_of, tuple(normal),
+                                    lambda t, f=f, a=area_of(0.0, 0.0): f.rate_at(t, a), area_of, tuple(normal),
                                     float(f.max[-1] - f.min[-1])))
     depth[wall | drain] = 0.0
     return PlanGrid(axes=tuple(axes), bed=r(bed), depth=r(np.maximum(depth, 0.0)), wall=r(wall), drain=r(drain),
@@ -306,11 +311,11 @@ def simulate(grid: PlanGrid, g: float, manning: float, t_end: float, gauges: lis
     cell_area = float(np.prod(grid.spacing))  # m^2, or m in a channel
     while k < times.size:
         # the water an inflow feeds moves at its speed plus the face's wave speed
-        fed = max((src.speed(t) + np.sqrt(g * src.depth) for src in grid.inflows), default=0.0)
+        fed = max((src.speed(t) + np.sqrt(g * src.depth) for src in grid.inflows), default=0.0)  # dry: the fastest
         h, qx, qy, dt = _step(h, qx, qy, grid, g, cfl, cfl * min(grid.spacing) / fed if fed > 0 else np.inf)
         for src in grid.inflows:  # the step's inflow, at its middle
             volume = src.rate(t + 0.5 * dt) * dt / cell_area * src.weights
-            push = volume * src.speed(t + 0.5 * dt)
+            push = volume * src.speed(t + 0.5 * dt, h)
             h[src.cells] += volume
             qx[src.cells] += push * src.normal[0]
             if len(grid.axes) > 1:

@@ -3,7 +3,7 @@ the fluid that enters is the volume of the hydrograph to one layer, the time ste
 the Courant limit of the water leaving the face, a step too long for the buffer stops
 the run naming the inflow, a stopped run resumes to the uninterrupted run's state, a
 face along -x (2D) or +-y (3D) feeds its own side, an entry at the critical depth lets
-in only the rows that depth fills, two inflows keep their own
+in only the rows that depth fills, or as many as a pool downstream stands deep, two inflows keep their own
 buffers and volumes (as the frame field ``inflows`` and ``inflows.csv`` record them), and
 water that runs back over the buffer is named in the summary."""
 from __future__ import annotations
@@ -62,22 +62,53 @@ def test_a_critical_entry_lets_in_only_the_rows_its_critical_depth_fills(tmp_pat
     seen_rows = set()
     while sim.t < 0.8 - 1e-12:
         before = set(np.flatnonzero(sim.state["inflow"] == 1))
+        standing = b.standing_rows(sim.state["x"][sim.state["type"] == 0])
         sim.step(sim.choose_dt(0.8))
         st = sim.state
         own = st["inflow"] == 1
         assert own.sum() == b.layers * b.per_layer  # whole layers of the whole face, always
         entered = np.array(sorted(before - set(np.flatnonzero(own))), dtype=np.int64)
         if entered.size:
-            rows = b.entry_rows(f.rate_at(sim.t, b.area))
+            rows = b.entry_rows(f.rate_at(sim.t, b.area), standing)
             z = st["x"][entered, 1]
             assert z.max() < rows * L0  # only the rows the critical depth fills
             assert entered.size % rows == 0  # a whole number of layers of those rows
             seen_rows.add(rows)
-        assert abs(sim.entered["inlet"] * L0**2 - f.volume_by(sim.t, b.area)) <= b.per_layer * L0**2 + 1e-12
+        # to one layer of the (at most 5) rows open, though the rows change while a layer is on its way
+        assert abs(sim.entered["inlet"] * L0**2 - f.volume_by(sim.t, b.area)) <= 5 * L0**2 + 1e-12
     assert sim.entered["inlet"] == sim.injected > 70
     # the peak 0.08 m^2/s (0.3 s) has h_c = 0.087 m: 5 rows; 0.02 m^2/s (0.6 s) 0.034 m: 2 rows (the first
     # layer crosses after 0.033 s, when the one row of a dry start has already become two)
     assert min(seen_rows) == 2 and max(seen_rows) == 5
+
+
+def test_a_critical_entry_into_a_pool_deeper_than_h_c_enters_below_its_surface(tmp_path):
+    data = inflow_scenes.channel(2, L0, velocity=None, discharge=0.005, depth=0.2, length=0.6, end_time=0.6,
+                                 sections=(0.3,))
+    scene = data["scene"]
+    scene["inflows"][0]["entry"] = "critical"  # h_c = 0.011 m: one row when dry
+    scene["domain"]["remove_outside"] = False
+    scene["solids"].append({"type": "box", "min": [0.6, -1.0], "max": [1.0, 1.0]})  # a closed end
+    scene["domain"]["max"][0] = 0.7
+    scene["fluid"] = [{"type": "box", "min": [0.0, 0.0], "max": [0.6, 0.1]}]  # a pool 5 rows deep
+    sim = build_simulation(resolve_file(inflow_scenes.write(tmp_path / "pool.yaml", data)))
+    (f,), (b,) = sim.res.config.scene.inflows, sim.particles.inflows
+    assert b.entry_rows(0.005) == 1 and b.standing_rows(sim.state["x"][sim.state["type"] == 0]) == 5
+    tops, speeds = set(), []
+    while sim.t < 0.6 - 1e-12:
+        before = set(np.flatnonzero(sim.state["inflow"] == 1))
+        d0 = sim.travel["inlet"]
+        dt = sim.choose_dt(0.6)
+        sim.step(dt)
+        speeds.append((sim.travel["inlet"] - d0) / dt)
+        entered = np.array(sorted(before - set(np.flatnonzero(sim.state["inflow"] == 1))), dtype=np.int64)
+        if entered.size:
+            tops.add(int(np.rint(sim.state["x"][entered, 1].max() / L0 - 0.5)) + 1)  # rows, from the lowest
+        assert abs(sim.entered["inlet"] * L0**2 - f.volume_by(sim.t, b.area)) <= b.per_layer * L0**2 + 1e-12
+    # the water enters through the pool's 5 rows (6 as it rises), at Q over their area, not through one
+    # row at h_c's 0.25 m/s
+    assert tops and min(tops) >= 5 and max(tops) <= 6
+    assert max(speeds) == pytest.approx(0.005 / (5 * L0), rel=0.01) and min(speeds) > 0.005 / (6 * L0) * 0.99
 
 
 def test_the_time_step_counts_the_inflows_speed(tmp_path):

@@ -1,7 +1,8 @@
 """The buffer behind an inflow face (mpsframe/geometry/inflow.py): whole lattice layers
 of the face's cross-section outside the solids, standing where the volume entered puts
 them, with no fluid filled where they stand; with entry 'critical' the rows the
-critical depth of the rate fills, and a piston that moves at the rate over their area."""
+critical depth of the rate fills, or the water standing just downstream if it is
+deeper, and a piston that moves at the rate over their area."""
 from __future__ import annotations
 
 import numpy as np
@@ -73,6 +74,39 @@ def test_a_critical_entry_opens_the_rows_its_critical_depth_fills(dim):
     np.testing.assert_allclose(b.row_thresholds(), width * np.sqrt(9.8 * (np.arange(1, 10) * L0) ** 3))
     x, _, _ = b.particles(0.0, first=1, count=1, below_row=3)
     assert len(x) == 3 * b.per_layer // 10 and x[:, -1].max() < 3 * L0  # only the three lowest rows
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_water_standing_downstream_deeper_than_h_c_opens_the_rows_it_fills(dim):
+    scene = _scene(dim, velocity=None, discharge=0.001, depth=0.2)
+    scene.inflows[0].entry = "critical"
+    (b,) = build_inflow_buffers(scene, L0, wall_layers=2, dummy_layers=0, gravity=9.8)
+    width = 1.0 if dim == 2 else 0.2
+    rate = width * np.sqrt(9.8 * (0.5 * L0) ** 3)  # h_c = l0 / 2: one row when dry
+    assert b.entry_rows(rate) == 1
+
+    def pool(rows, x_from=0.5 * L0, x_to=4.0 * L0):  # lattice water, ``rows`` deep, at x_from .. x_to
+        axes = [np.arange(x_from, x_to, L0)]
+        if dim == 3:
+            axes.append(np.arange(0.5 * L0, width, L0))
+        axes.append(np.arange(0.5 * L0, rows * L0, L0))
+        return np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=1)
+
+    for rows in (0, 1, 3, 6, 14):
+        ahead = pool(rows)
+        elsewhere = np.concatenate([pool(rows, -3.5 * L0, -0.5 * L0), pool(rows, 4.5 * L0, 8.0 * L0)])
+        fluid = np.concatenate([ahead, elsewhere])  # the water behind the face or beyond 4 l0 does not count
+        assert b.standing_depth(fluid) == pytest.approx(min(rows, 10) * L0)  # counted up to the face's top
+        shifted = pool(rows, 0.8 * L0, 4.0 * L0)  # the same water 0.3 l0 further on: the same depth
+        assert b.standing_depth(np.concatenate([shifted, elsewhere])) == pytest.approx(min(rows, 10) * L0)
+        assert b.standing_rows(fluid) == min(rows, 10)
+        assert b.entry_rows(rate, b.standing_rows(fluid)) == min(max(rows, 1), 10)
+        assert b.area_into(rate, rows * L0) == pytest.approx(min(max(rows, 1), 10) * L0 * width)
+    assert b.entry_rows(width * np.sqrt(9.8 * (4.5 * L0) ** 3), 3) == 5  # h_c deeper: h_c's rows
+    face = scene.model_copy(deep=True)
+    face.inflows[0].entry = "face"
+    (fb,) = build_inflow_buffers(face, L0, wall_layers=2, dummy_layers=0)
+    assert fb.entry_rows(rate, 3) == 10  # the whole face, whatever stands downstream
 
 
 def test_a_critical_pistons_travel_is_the_integral_of_the_rate_over_the_open_area():

@@ -35,7 +35,7 @@ def both(tmp_path_factory):
     gauges = np.genfromtxt(out / "gauges.csv", delimiter=",", names=True)
     q = np.genfromtxt(out / "discharge.csv", delimiter=",", names=True)
     scene, faces = fed_faces(res.as_dict())
-    grid = grid_from_scene(scene, res.config.physics.gravity, 0.01, [b.entry_area for b in faces])
+    grid = grid_from_scene(scene, res.config.physics.gravity, 0.01, [b.area_into for b in faces])
     t, h, q_swe = simulate(grid, 9.8, 0.0, T_END, [[2.0], [6.0]], sample_s=0.02,
                            sections=[section_samples(grid, [2.0], [1.0], 0.0)])
     return gauges, q, (t, h, q_swe[:, 0])

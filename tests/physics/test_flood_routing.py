@@ -5,10 +5,10 @@ particle model's wave reaches the gauges 2 m and 6 m downstream when the shallow
 model of the same channel, friction and inflow has it arrive, and its peak depth and
 the volume it passes at 2 m follow that model's.
 
-Measured (7 s): arrivals 2.36 / 5.46 s against 2.28 / 5.34 s; the peak depth at 2 m
-0.0557 against 0.0533 m (+4 %); the volume through 2 m by 7 s 0.225 against 0.227 m^2
-(-1 %); the shipped 2 ms steps give the same arrivals and the peak +6 %.  The whole
-16 s run: docs/validation/inflows.md."""
+Measured (7 s): arrivals 2.38 / 5.44 s against 2.28 / 5.34 s; the peak depth at 2 m
+0.0560 against 0.0534 m (+5 %); the volume through 2 m by 7 s 0.225 against 0.227 m^2
+(-1 %); the shipped 2 ms steps give the same within 0.02 s and 0.5 %.  The whole 16 s
+run: docs/validation/inflows.md."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -33,7 +33,7 @@ def both(tmp_path_factory):
     gauges = np.genfromtxt(out / "gauges.csv", delimiter=",", names=True)
     q = np.genfromtxt(out / "discharge.csv", delimiter=",", names=True)
     faces = fed_faces(res.as_dict())[1]  # the model is fed through the rows the particles enter by
-    grid = grid_from_scene(res.config.scene, res.config.physics.gravity, 0.01, [b.entry_area for b in faces])
+    grid = grid_from_scene(res.config.scene, res.config.physics.gravity, 0.01, [b.area_into for b in faces])
     t, h, q_swe = simulate(grid, 9.8, 0.0125, T_END, [[2.0], [6.0]], sample_s=0.02,
                            sections=[section_samples(grid, [2.0], [1.0], 0.0)])
     return gauges, q, (t, h, q_swe[:, 0])
