@@ -2,8 +2,9 @@
 # along x takes a side channel 0.2 m wide from the south at x = 1.0-1.2 m; each is fed
 # 0.01 m^3/s through an inflow face 0.2 m deep (scene.inflows), entering at its critical
 # depth (entry: critical: the face's lowest 3 and 4 rows, not water falling from 0.2 m
-# into the dry channels), and the joined flow leaves through the open end at x = 3 m.  Sections measure what each branch brings and what
-# leaves; `mpsframe report RUN_DIR` draws them beside the prescribed inflows and the
+# into the dry channels; later the rows of the pool that backs up to the faces), and the
+# joined flow leaves through the open end at x = 3 m.  Sections measure what each branch
+# brings and what leaves; `mpsframe report RUN_DIR` draws them beside the prescribed inflows and the
 # shallow-water model of the same plan (report.shallow_water).  No measurements: a
 # check of volume (the outlet carries the sum once the junction's pool stands) and of
 # the 3D inflows against the depth-averaged model (docs/validation/inflows.md).
