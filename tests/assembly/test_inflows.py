@@ -148,6 +148,9 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     # 0.012 m^2 by 0.3 s is 30 particles: face, whole layers of 5; critical, to one layer of the 5 rows open then
     assert whole["injected_particles"] == 30 if entry == "face" else abs(whole["injected_particles"] - 30) <= 5
     assert second["inflow_particles"] == whole["inflow_particles"] == {"inlet": whole["injected_particles"]}
+    # the buffer's travel was saved at the stop and taken up again
+    assert 0.0 < first["inflow_travel_m"]["inlet"] < whole["inflow_travel_m"]["inlet"]
+    assert second["inflow_travel_m"]["inlet"] == pytest.approx(whole["inflow_travel_m"]["inlet"], rel=1e-12)
     with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(split / rundir.FINAL_STATE_FILE) as b:
         for key in ("x", "v", "p", "type", "inflow"):
             np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
