@@ -6,8 +6,9 @@ before the model's and its peak discharge at 2 m is 7 % high); entering through 
 its critical depth fills, the front reaches 6 m with the model's and the peak at 2 m
 follows it.
 
-Measured (5 s, 4 ms steps): the arrival at 6 m 4.64 s against the model's 4.52 s; the
-peak discharge at 2 m 0.0645 against 0.0621 m^2/s (+4 %).  The whole study, with and
+Measured (5 s, 4 ms steps): the arrival at 6 m 4.66 s against the model's 4.52 s; the
+peak discharge at 2 m 0.0637 against 0.0621 m^2/s (+3 %) (before the entry also
+followed the water standing downstream: 4.64 s and +4 %).  The whole study, with and
 without friction: docs/validation/inflows.md.  About 75 s, so behind the ``validation``
 marker (README: ``pytest -m validation``)."""
 from __future__ import annotations
