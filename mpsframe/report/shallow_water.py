@@ -21,9 +21,8 @@ as the particle scene removes what leaves.  An inflow (``scene.inflows``) is a s
 in the open cells just downstream of its face: each step it adds the volume Q dt and
 the momentum Q u_in dt there (u_in = Q over the area the water enters through, along
 the face's normal), and the cells behind the face, where the particle model's buffer
-stands, are walls.  The model
-knows nothing of vertical accelerations: it answers for a wave's travel, not for
-splash or a plunging overflow.
+stands, are walls.  The model knows nothing of vertical accelerations: it answers for
+a wave's travel, not for splash or a plunging overflow.
 """
 from __future__ import annotations
 
