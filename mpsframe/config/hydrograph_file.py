@@ -25,7 +25,7 @@ def read_hydrograph(path: Path) -> list[list[float]]:
     path = Path(path)
     text = read_text(path, "the hydrograph file", HydrographFileError)
     rows: list[list[float]] = []
-    seen_data = False
+    first_row_seen = False  # a header may only stand before every other row
     for number, cells in enumerate(csv.reader(text.splitlines()), start=1):
         cells = [c.strip() for c in cells]
         if not cells or not any(cells) or cells[0].startswith("#"):
@@ -35,12 +35,12 @@ def read_hydrograph(path: Path) -> list[list[float]]:
                 raise ValueError
             rows.append([float(cells[0]), float(cells[1])])
         except ValueError:
-            if not seen_data and not rows:  # the header
-                seen_data = True
+            if not first_row_seen:  # the header
+                first_row_seen = True
                 continue
             raise HydrographFileError(f"{path}, line {number}: expected two numbers 't, Q', got "
                                       f"{','.join(cells)!r}") from None
-        seen_data = True
+        first_row_seen = True
     if not rows:
         raise HydrographFileError(f"the hydrograph file {path} holds no 't, Q' rows")
     return rows
