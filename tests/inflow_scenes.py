@@ -5,7 +5,8 @@ Importable as ``import inflow_scenes`` (``tests/`` is on ``sys.path`` through
 ``tests/conftest.py``).  ``channel(dim, l0)`` is a dry, flat, frictionless channel
 ``length`` m long (and ``width`` m wide in 3D, between side walls) with an open outlet at
 its downstream end; water enters at x = 0 over a face ``depth`` m deep at ``velocity``
-m/s (or through ``discharge``), with the stable sets of the shipped configs.
+m/s (or through ``discharge``), with the stable sets of the shipped configs; ``pool``
+closes such a channel and fills it.
 """
 from __future__ import annotations
 
@@ -47,6 +48,19 @@ def channel(dim: int, l0: float, *, velocity: float | None = 0.5, discharge=None
                                 "solver": {"type": "pbicgstab"}, "collision": {"type": "pairwise", "distance": 1.0}}},
         "run": {"end_time": end_time, "gauge_interval": 0.02, "progress": False},
     }
+
+
+def pool(l0: float, *, discharge: float = 0.005, depth: float = 0.1, end_time: float = 0.6) -> dict[str, Any]:
+    """The 2D ``channel`` 0.6 m long, closed at its end and filled ``depth`` m deep at the
+    start, fed through a 0.2 m face with entry 'critical' (h_c of 0.005 m^2/s: 0.011 m)."""
+    data = channel(2, l0, velocity=None, discharge=discharge, depth=0.2, length=0.6, end_time=end_time,
+                   sections=(0.3,))
+    scene = data["scene"]
+    scene["inflows"][0]["entry"] = "critical"
+    scene["domain"].update(remove_outside=False, max=[0.7, scene["domain"]["max"][1]])
+    scene["solids"].append({"type": "box", "min": [0.6, -1.0], "max": [1.0, 1.0]})  # the closed end
+    scene["fluid"] = [{"type": "box", "min": [0.0, 0.0], "max": [0.6, depth]}]
+    return data
 
 
 def write(path: Path, data: dict[str, Any]) -> Path:

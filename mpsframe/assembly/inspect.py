@@ -90,8 +90,10 @@ def gate_lines(scene, gate_of_particle) -> list[str]:
     return out
 
 
-def inflow_lines(scene, buffers, t0: float, t1: float) -> list[str]:
-    """One line per inflow: its face, its buffer, its rate and what enters by ``t1`` (s)."""
+def inflow_lines(scene, buffers, t0: float, t1: float, fluid_x: np.ndarray | None = None) -> list[str]:
+    """One line per inflow: its face, its buffer, its rate and what enters by ``t1`` (s);
+    for a critical entry, the rows the water standing at the face at ``t0`` opens
+    (``fluid_x``, the fluid's positions, m), where it is deeper than h_c."""
     out = []
     d = scene.dimension
     unit, vol = ("m^2/s", "m^2") if d == 2 else ("m^3/s", "m^3")
@@ -107,6 +109,9 @@ def inflow_lines(scene, buffers, t0: float, t1: float) -> list[str]:
         if b.critical:
             rate += (f", entering at its critical depth: up to {b.entry_rows(peak)} of the face's {b.row_count} rows, "
                      "more where the water downstream stands deeper")
+            standing = b.standing_rows(fluid_x) if fluid_x is not None else 0
+            if standing > b.entry_rows(f.rate_at(t0, area)):
+                rate += f" (at the start {standing}: the water standing at the face)"
         entered = f.volume_by(t1, area) - f.volume_by(t0, area)
         per = b.l0 ** d
         out.append(f"inflow     {f.name}: {'xyz'[f.axis]} = {f.at:g} m along {f.direction}, {b.per_layer} particles a "
@@ -136,7 +141,8 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  f"n0_lap = {ctx.n0_lap:.6g}, lambda = {ctx.lam:.6g} m^2")
     lines.append(f"layers     wall {num.wall_layers}, dummy {num.dummy_layers}")
     lines += gate_lines(sc, sim.particles.gate)
-    lines += inflow_lines(sc, sim.particles.inflows, cfg.run.start_time, cfg.run.end_time)
+    lines += inflow_lines(sc, sim.particles.inflows, cfg.run.start_time, cfg.run.end_time,
+                          sim.state["x"][sim.state["type"] == 0])
     lines += fill_lines(sc, l0)
     lines += snap_lines(sc, l0)
     lines.append("")

@@ -83,14 +83,7 @@ def test_a_critical_entry_lets_in_only_the_rows_its_critical_depth_fills(tmp_pat
 
 
 def test_a_critical_entry_into_a_pool_deeper_than_h_c_enters_below_its_surface(tmp_path):
-    data = inflow_scenes.channel(2, L0, velocity=None, discharge=0.005, depth=0.2, length=0.6, end_time=0.6,
-                                 sections=(0.3,))
-    scene = data["scene"]
-    scene["inflows"][0]["entry"] = "critical"  # h_c = 0.011 m: one row when dry
-    scene["domain"]["remove_outside"] = False
-    scene["solids"].append({"type": "box", "min": [0.6, -1.0], "max": [1.0, 1.0]})  # a closed end
-    scene["domain"]["max"][0] = 0.7
-    scene["fluid"] = [{"type": "box", "min": [0.0, 0.0], "max": [0.6, 0.1]}]  # a pool 5 rows deep
+    data = inflow_scenes.pool(L0)  # 5 rows deep; h_c = 0.011 m: one row when dry
     sim = build_simulation(resolve_file(inflow_scenes.write(tmp_path / "pool.yaml", data)))
     (f,), (b,) = sim.res.config.scene.inflows, sim.particles.inflows
     assert b.entry_rows(0.005) == 1 and b.standing_rows(sim.state["x"][sim.state["type"] == 0]) == 5
