@@ -142,6 +142,9 @@ def inflow_phase(sim) -> Callable[[float], None]:
                                    "normal": b.normal, "inflow": b.number})
             sim.injected += len(gone)
             sim.entered[b.name] = sim.entered.get(b.name, 0) + len(gone)
+            if b.critical:
+                seen = sim.entry_rows.get(b.name) or (rows, rows)
+                sim.entry_rows[b.name] = (min(seen[0], rows), max(seen[1], rows))
             behind = count_behind(st, b)
             if behind > sim.backflow.get(b.name, 0):
                 sim.backflow[b.name] = behind

@@ -295,6 +295,9 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     per_inflow = summary.get("inflow_particles") or {}
     if len(per_inflow) > 1 and entered:
         lines.append("  inflows       entered through " + ", ".join(f"'{k}' {v}" for k, v in per_inflow.items()))
+    for name, (fewest, most) in (summary.get("inflow_entry_rows") or {}).items():
+        lines.append(f"  inflows       '{name}' entered through its lowest {fewest} to {most} rows" if fewest < most else
+                     f"  inflows       '{name}' entered through its lowest {most} rows")
     for name, count in (summary.get("inflow_backflow") or {}).items():
         if count:
             lines.append(f"  inflows       up to {count} fluid particles stood more than l0 behind the face of inflow "

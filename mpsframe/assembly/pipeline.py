@@ -152,6 +152,8 @@ class Simulation:
     # per inflow, the distance (m) its buffer has travelled, which fixes where it stands
     # (geometry/inflow.py); it grows each step (assembly/inflows.py)
     travel: dict[str, float] = field(default_factory=dict)
+    # per critical inflow, the fewest and most rows its layers entered through
+    entry_rows: dict[str, tuple[int, int]] = field(default_factory=dict)
     # per inflow, the most fluid particles seen more than l0 behind its face (water that rose
     # above the face and ran back over the buffer; assembly/inflows.py)
     backflow: dict[str, int] = field(default_factory=dict)

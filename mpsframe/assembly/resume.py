@@ -127,6 +127,7 @@ def restore(sim: Simulation, point: ResumePoint) -> None:
     saved_counts = point.previous.get("inflow_particles")
     sim.entered = ({k: int(v) for k, v in saved_counts.items()} if saved_counts is not None
                    else entered_by_layers(sim))  # a run saved before the per-inflow count
+    sim.entry_rows.update({k: (int(v[0]), int(v[1])) for k, v in (point.previous.get("inflow_entry_rows") or {}).items()})
     sim.backflow.update({k: int(v) for k, v in (point.previous.get("inflow_backflow") or {}).items()})
     sim.skin_rebuilds = int(point.previous.get("skin_rebuilds", 0) or 0)
     sim.timers.update(point.previous.get("phase_time_s") or {})

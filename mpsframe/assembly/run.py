@@ -52,6 +52,7 @@ class StepStart:
     injected: int
     entered: dict[str, int]
     travel: dict[str, float]
+    entry_rows: dict[str, tuple[int, int]]
     t: float
     step_index: int
 
@@ -59,7 +60,8 @@ class StepStart:
     def of(cls, sim: Simulation) -> "StepStart":
         st = sim.state
         return cls(dict(st.arrays), {k: st[k].copy() for k in rundir.STATE_KEYS if k in st},
-                   sim.removed, sim.injected, dict(sim.entered), dict(sim.travel), sim.t, sim.step_index)
+                   sim.removed, sim.injected, dict(sim.entered), dict(sim.travel),
+                   dict(sim.entry_rows), sim.t, sim.step_index)
 
     def restore(self, sim: Simulation) -> None:
         sim.state.arrays.clear()
@@ -67,7 +69,7 @@ class StepStart:
         sim.state.arrays.update(self.saved)
         sim.state.generation += 1  # newer than any cached particle index: they are rebuilt
         sim.removed, sim.injected, sim.t, sim.step_index = self.removed, self.injected, self.t, self.step_index
-        sim.entered, sim.travel = dict(self.entered), dict(self.travel)
+        sim.entered, sim.travel, sim.entry_rows = dict(self.entered), dict(self.travel), dict(self.entry_rows)
 
 
 # -- the loop ----------------------------------------------------------------------------------------

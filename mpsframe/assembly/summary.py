@@ -122,6 +122,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
                              if sim else {}),
         # per inflow: the distance (m) its buffer has travelled, where a resumed run puts it back
         "inflow_travel_m": dict(sim.travel) if sim else {},
+        # per critical inflow: the fewest and most of its face's rows its layers entered through
+        "inflow_entry_rows": {k: list(v) for k, v in sim.entry_rows.items()} if sim else {},
         # per inflow: the most fluid particles seen behind its face (0: none ran back)
         "inflow_backflow": ({name: sim.backflow.get(name, 0) for name in (f.name for f in cfg.scene.inflows)}
                             if sim else {}),

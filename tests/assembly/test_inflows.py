@@ -80,6 +80,7 @@ def test_a_critical_entry_lets_in_only_the_rows_its_critical_depth_fills(tmp_pat
     # the peak 0.08 m^2/s (0.3 s) has h_c = 0.087 m: 5 rows; 0.02 m^2/s (0.6 s) 0.034 m: 2 rows (the first
     # layer crosses after 0.033 s, when the one row of a dry start has already become two)
     assert min(seen_rows) == 2 and max(seen_rows) == 5
+    assert sim.entry_rows == {"inlet": (2, 5)}  # what the summary records
 
 
 def test_a_critical_entry_into_a_pool_deeper_than_h_c_enters_below_its_surface(tmp_path):
@@ -101,6 +102,7 @@ def test_a_critical_entry_into_a_pool_deeper_than_h_c_enters_below_its_surface(t
     # the water enters through the pool's 5 rows (6 as it rises), at Q over their area, not through one
     # row at h_c's 0.25 m/s
     assert tops and min(tops) >= 5 and max(tops) <= 6
+    assert sim.entry_rows["inlet"] == (min(tops), max(tops))  # what the summary records
     assert max(speeds) == pytest.approx(0.005 / (5 * L0), rel=0.01) and min(speeds) > 0.005 / (6 * L0) * 0.99
 
 
@@ -144,6 +146,8 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     # the buffer's travel was saved at the stop and taken up again
     assert 0.0 < first["inflow_travel_m"]["inlet"] < whole["inflow_travel_m"]["inlet"]
     assert second["inflow_travel_m"]["inlet"] == pytest.approx(whole["inflow_travel_m"]["inlet"], rel=1e-12)
+    assert second["inflow_entry_rows"] == whole["inflow_entry_rows"] == ({} if entry == "face" else
+                                                                        {"inlet": [2, 5]})
     with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(split / rundir.FINAL_STATE_FILE) as b:
         for key in ("x", "v", "p", "type", "inflow"):
             np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)

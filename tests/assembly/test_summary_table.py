@@ -1,6 +1,6 @@
 """The end-of-run table (mpsframe/assembly/inspect.py:summary_table) on a run whose
 open outlet removed fluid, or whose inflows brought it: the start counts, what came
-and went, and what remains are named."""
+and went, and what remains are named, and the rows a critical entry used."""
 from __future__ import annotations
 
 from mpsframe.assembly.inspect import summary_table
@@ -33,6 +33,14 @@ def test_several_inflows_are_named_with_what_each_let_in():
     assert "  inflows       entered through 'main' 28, 'side' 12" in summary_table(summary)
     summary.update(injected_particles=28, inflow_particles={"main": 28})
     assert "entered through 'main'" not in summary_table(summary)  # one inflow: the particles line says it
+
+
+def test_the_rows_a_critical_entry_used_are_named():
+    summary = _summary(190)
+    summary.update(injected_particles=40, inflow_entry_rows={"main": [3, 6], "side": [4, 4]})
+    text = summary_table(summary)
+    assert "  inflows       'main' entered through its lowest 3 to 6 rows" in text
+    assert "  inflows       'side' entered through its lowest 4 rows" in text
 
 
 def test_nothing_removed():
