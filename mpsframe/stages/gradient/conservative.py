@@ -19,14 +19,15 @@ class Conservative(Stage):
     name = "conservative"
     reads = ("x", "v", "p", "type", "normal")
     writes = ("grad_p",)
+    pair_pressure = SUM_WITH_SELF  # P_i + P_j (eq. 4); a subclass may take another pair pressure
 
     def build(self, ctx: BuildContext):
         kernel_id = ctx.kernel_id
         weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
-        rho, g = ctx.rho, ctx.gravity
+        rho, g, pair_pressure = ctx.rho, ctx.gravity, self.pair_pressure
 
         def gradient(state, nbrs, dt):
             pairwise_pressure_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start,
-                                       nbrs.index, kernel_id, weight, re, coef, rho, g, dt, SUM_WITH_SELF, state["grad_p"])
+                                       nbrs.index, kernel_id, weight, re, coef, rho, g, dt, pair_pressure, state["grad_p"])
 
         return gradient

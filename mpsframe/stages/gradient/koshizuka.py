@@ -9,25 +9,14 @@ Usage: ``gradient: {type: koshizuka}``.
 """
 from __future__ import annotations
 
-from mpsframe.core.pressure_gradient import MINUS_LOWEST, pairwise_pressure_gradient
-from mpsframe.stages.base import BuildContext, Stage
+from mpsframe.core.pressure_gradient import MINUS_LOWEST
+from mpsframe.stages.gradient.conservative import Conservative
 from mpsframe.stages.registry import register
 
 
 @register
-class KoshizukaGradient(Stage):
-    kind = "gradient"
+class KoshizukaGradient(Conservative):
+    """Pressure gradient of Koshizuka & Oka (1996): eq. (4)'s sum with P_j - P_min,i in place of P_i + P_j."""
+
     name = "koshizuka"
-    reads = ("x", "v", "p", "type", "normal")
-    writes = ("grad_p",)
-
-    def build(self, ctx: BuildContext):
-        kernel_id = ctx.kernel_id
-        weight, re, coef = ctx.kernel, ctx.re_grad, ctx.dim / ctx.n0_grad
-        rho, g = ctx.rho, ctx.gravity
-
-        def gradient(state, nbrs, dt):
-            pairwise_pressure_gradient(state["x"], state["v"], state["p"], state["type"], state["normal"], nbrs.start,
-                                       nbrs.index, kernel_id, weight, re, coef, rho, g, dt, MINUS_LOWEST, state["grad_p"])
-
-        return gradient
+    pair_pressure = MINUS_LOWEST
