@@ -51,15 +51,23 @@ def inflow_speeds(sim, t: float) -> float:
 
 
 def inflow_record(sim) -> np.ndarray:
-    """(I, 2) per inflow of the scene at ``sim.t``: the discharge it feeds (m²/s per unit
-    width in 2D, m³/s in 3D) and the volume that has entered through its face since
+    """(I, 3) per inflow of the scene at ``sim.t``: the discharge it feeds (m²/s per unit
+    width in 2D, m³/s in 3D); the volume that has entered through its face since
     ``run.start_time`` (m², m³): the particles that crossed it, l0^D each, so the volumes
-    sum to ``sim.injected`` l0^D (the frame field ``inflows``, sinks/base.py)."""
+    sum to ``sim.injected`` l0^D; and the depth (m) of the rows it lets the water in
+    through now, rows x l0: the whole face's, or a critical entry's, h_c's or the water
+    standing at the face (the frame field ``inflows``, sinks/base.py)."""
     cfg = sim.res.config
-    out = np.zeros((len(cfg.scene.inflows), 2))
+    st = sim.state
+    out = np.zeros((len(cfg.scene.inflows), 3))
+    fluid_x = None
     for k, (f, b) in enumerate(zip(cfg.scene.inflows, sim.particles.inflows)):
         if b.per_layer:
-            out[k] = f.rate_at(sim.t, b.area), sim.entered.get(b.name, 0) * b.l0 ** sim.state.dim
+            rate = f.rate_at(sim.t, b.area)
+            if b.critical and fluid_x is None:
+                fluid_x = st["x"][st["type"] == FLUID]
+            rows = b.entry_rows(rate, b.standing_rows(fluid_x) if b.critical else 0)
+            out[k] = rate, sim.entered.get(b.name, 0) * b.l0 ** st.dim, rows * b.l0
     return out
 
 

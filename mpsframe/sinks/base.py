@@ -20,10 +20,11 @@ name        shape        unit   meaning
 ``gauge_surface_velocity``  (G, D-1) f8  m/s  the same over the top SURFACE_LAYER_L0 l0
 ``discharges``  (S,) f8  m^(D-1)·m/s  volume flux through each cross-section (m²/s per
             unit width in 2D, m³/s in 3D; mpsframe/core/sections.py)
-``inflows``  (I, 2) f8  -  per inflow (scene.inflows): the discharge it feeds now
-            (m²/s per unit width in 2D, m³/s in 3D) and the volume that has entered
-            through its face since the run's start (m² per unit width in 2D, m³ in 3D;
-            mpsframe/assembly/inflows.py)
+``inflows``  (I, 3) f8  -  per inflow (scene.inflows): the discharge it feeds now
+            (m²/s per unit width in 2D, m³/s in 3D), the volume that has entered
+            through its face since the run's start (m² per unit width in 2D, m³ in 3D),
+            and the depth (m) of the rows it enters through now (the face's, or a
+            critical entry's; mpsframe/assembly/inflows.py)
 ==========  ===========  =====  ==========================================
 
 The gauge fields use the depth's window (mpsframe/core/gauges.py); a velocity is nan
@@ -53,7 +54,7 @@ INFLOW_FIELDS = frozenset({"inflows"})
 #: the fields measured at frame time (not copies of the state): from the particles, and the inflows' record
 MEASURED_FIELDS = GAUGE_FIELDS | SECTION_FIELDS | INFLOW_FIELDS
 #: names of the ``inflows`` field's two columns: the discharge fed now, the volume entered so far
-INFLOW_COLUMNS = ("discharge", "volume")
+INFLOW_COLUMNS = ("discharge", "volume", "depth")
 #: thickness of the top layer a surface velocity averages over, in l0 (as the report's speed map)
 SURFACE_LAYER_L0 = 1.5
 #: the frame field of each layer a gauge velocity is averaged over (depth_mean: q / h)

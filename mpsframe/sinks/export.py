@@ -5,7 +5,7 @@ the ``rerun`` sink's :class:`~mpsframe.sinks.rerun_sink.RerunWriter`, so the .rr
 the same entities as a live ``rerun`` sink: one ``particles`` row per PointCloud2
 message (stamp = simulated time), ``gauges/<name>`` per gauge message,
 ``gauge_velocity/<name>/<u|v>`` (or ``gauge_surface_velocity/...``) per gauge velocity
-message, ``sections/<name>`` per discharge message and ``inflows/<name>/<discharge|volume>``
+message, ``sections/<name>`` per discharge message and ``inflows/<name>/<discharge|volume|depth>``
 per inflow message (each at the time of the
 ``/clock`` message before it, else its log time), and the measured series and config
 from the ``mpsframe.run`` / ``mpsframe.config`` metadata.
@@ -82,8 +82,8 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
                     writer.log_discharges(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
                     counts["discharges"] += 1
                 elif channel.topic == inflow_topic:
-                    names, _, rows = rm.decode_table(dec)
-                    writer.log_inflows(t, None, rows, names)
+                    names, columns, rows = rm.decode_table(dec)
+                    writer.log_inflows(t, None, rows, names, columns)
                     counts["inflows"] += 1
                 else:
                     writer.log_gauges(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))

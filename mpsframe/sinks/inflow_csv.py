@@ -20,10 +20,10 @@ from mpsframe.sinks.registry import SINKS
 
 
 def inflow_columns(inflow_names, dim: int) -> list[str]:
-    """The CSV columns after ``t_s``: ``<inflow>_q_m2ps, <inflow>_volume_m2`` per inflow
-    (``m3ps``, ``m3`` in 3D)."""
+    """The CSV columns after ``t_s``: ``<inflow>_q_m2ps, <inflow>_volume_m2,
+    <inflow>_depth_m`` per inflow (``m3ps``, ``m3`` in 3D)."""
     rate, volume = ("m2ps", "m2") if dim == 2 else ("m3ps", "m3")
-    return [c for name in inflow_names for c in (f"{name}_q_{rate}", f"{name}_volume_{volume}")]
+    return [c for name in inflow_names for c in (f"{name}_q_{rate}", f"{name}_volume_{volume}", f"{name}_depth_m")]
 
 
 class InflowCsvParams(SinkParams):
@@ -35,8 +35,8 @@ class InflowCsvParams(SinkParams):
 
 @SINKS.register
 class InflowCsv(CsvSeriesSink):
-    """Discharge prescribed (m²/s in 2D, m³/s in 3D) and volume entered (m², m³) through
-    each inflow against simulated time (s)."""
+    """Discharge prescribed (m²/s in 2D, m³/s in 3D), volume entered (m², m³) and the
+    depth it enters through (m) of each inflow against simulated time (s)."""
 
     name: ClassVar[str] = "inflow_csv"
     Params: ClassVar[type] = InflowCsvParams

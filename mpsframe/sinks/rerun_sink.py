@@ -9,8 +9,9 @@ names measured data for a gauge, ``gauges/<name>/measured`` (sent once with
 (Scalars, m/s; no value where the gauge is dry), and measured velocities, where the scene
 names them, under ``gauge_velocity_measured/<name>/<u|v>``; with ``discharge: true``,
 ``sections/<name>`` (Scalars, m²/s per unit width in 2D, m³/s in 3D); with ``inflows:
-true``, ``inflows/<name>/discharge`` (Scalars, m²/s, m³/s) and ``inflows/<name>/volume``
-(the volume entered, m², m³).  ``run/config`` and
+true``, ``inflows/<name>/discharge`` (Scalars, m²/s, m³/s), ``inflows/<name>/volume``
+(the volume entered, m², m³) and ``inflows/<name>/depth`` (the depth it enters through,
+m).  ``run/config`` and
 ``run/summary`` hold the resolved config and the run summary as JSON text.  2D runs use the layout of
 :func:`~mpsframe.sinks.ros_messages.as_xyz` (x, vertical, 0) with a Y-up view.
 
@@ -126,11 +127,14 @@ class RerunWriter:
         for s, q in zip(names, np.asarray(values, float)):
             self.rec.log(f"sections/{entity_part(s)}", self.rr.Scalars(float(q)))
 
-    def log_inflows(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
-        """Each inflow's (discharge now, volume entered) row: m²/s and m² in 2D, m³/s and m³ in 3D."""
+    def log_inflows(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str],
+                    columns: Sequence[str] = INFLOW_COLUMNS) -> None:
+        """Each inflow's (discharge now, volume entered, depth entered through) row: m²/s,
+        m² and m in 2D, m³/s, m³ and m in 3D (``columns``: a recording's own, which may
+        be older)."""
         self._time(t, step)
         for name, row in zip(names, np.asarray(values, float).reshape(len(names), -1)):
-            for column, value in zip(INFLOW_COLUMNS, row):
+            for column, value in zip(columns, row):
                 self.rec.log(f"inflows/{entity_part(name)}/{column}", self.rr.Scalars(float(value)))
 
     def _time(self, t: float, step: int | None) -> None:

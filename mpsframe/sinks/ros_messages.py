@@ -25,11 +25,12 @@ One layout, built once here and used by the ``ros2`` sink (rclpy messages), the
 - ``std_msgs/msg/Float32MultiArray`` discharges (only with ``discharge: true``): one
   volume flux per cross-section (m²/s per unit width in 2D, m³/s in 3D), labelled like
   the gauges with the section names; topic ``<prefix>/discharges``;
-- ``std_msgs/msg/Float32MultiArray`` inflows (only with ``inflows: true``): the (I, 2)
+- ``std_msgs/msg/Float32MultiArray`` inflows (only with ``inflows: true``): the (I, 3)
   row-major array of each inflow's discharge now (m²/s per unit width in 2D, m³/s in
-  3D) and the volume entered through its face since the run's start (m², m³);
-  ``layout.dim`` is ``[{label: names, size: I, stride: 2 I}, {label:
-  "discharge,volume", size: 2, stride: 2}]``; topic ``<prefix>/inflows``;
+  3D), the volume entered through its face since the run's start (m², m³) and the
+  depth of the rows it enters through now (m); ``layout.dim`` is ``[{label: names,
+  size: I, stride: 3 I}, {label: "discharge,volume,depth", size: 3, stride: 3}]``;
+  topic ``<prefix>/inflows``;
 - ``rosgraph_msgs/msg/Clock``: the simulated time.
 
 Every stamp is the simulated time (s -> ``sec``/``nanosec``).  The ``.msg`` texts are
@@ -129,8 +130,9 @@ class SeriesCloudParams(CloudParams):
     )
 
     discharge: bool = Field(False, description="also the discharge through scene.sections (m^2/s in 2D, m^3/s in 3D)")
-    inflows: bool = Field(False, description="also each of scene.inflows' discharge (m^2/s in 2D, m^3/s in 3D) and "
-                                             "the volume entered through it (m^2, m^3)")
+    inflows: bool = Field(False, description="also each of scene.inflows' discharge (m^2/s in 2D, m^3/s in 3D), "
+                                             "the volume entered through it (m^2, m^3) and the depth it enters "
+                                             "through (m)")
 
     def velocity_fields(self) -> list[str]:
         """The frame fields of the chosen ``gauge_velocity`` layers, in the given order, once each."""

@@ -88,6 +88,7 @@ def test_a_critical_entry_into_a_pool_deeper_than_h_c_enters_below_its_surface(t
     sim = build_simulation(resolve_file(inflow_scenes.write(tmp_path / "pool.yaml", data)))
     (f,), (b,) = sim.res.config.scene.inflows, sim.particles.inflows
     assert b.entry_rows(0.005) == 1 and b.standing_rows(sim.state["x"][sim.state["type"] == 0]) == 5
+    assert inflow_record(sim)[0, 2] == pytest.approx(5 * L0)  # the depth it enters through, as recorded
     tops, speeds = set(), []
     while sim.t < 0.6 - 1e-12:
         before = set(np.flatnonzero(sim.state["inflow"] == 1))
@@ -154,8 +155,10 @@ def test_a_resumed_run_with_an_inflow_ends_where_the_uninterrupted_run_ends(tmp_
     # the inflow record (added on its own) continues across the stop: the same rows, in order
     whole_rows = (tmp_path / "whole" / "inflows.csv").read_text().splitlines()
     assert (split / "inflows.csv").read_text().splitlines() == whole_rows
-    assert whole_rows[0] == "t_s,inlet_q_m2ps,inlet_volume_m2" and len(whole_rows) == 1 + 16  # every 0.02 s
-    assert [float(c) for c in whole_rows[-1].split(",")] == pytest.approx([0.3, 0.08, whole["injected_particles"] * L0**2])
+    assert whole_rows[0] == "t_s,inlet_q_m2ps,inlet_volume_m2,inlet_depth_m" and len(whole_rows) == 1 + 16  # every 0.02 s
+    # at 0.3 s the peak 0.08 m^2/s: the whole 0.1 m face, or h_c's 0.087 m in 5 rows of 0.02 m
+    assert [float(c) for c in whole_rows[-1].split(",")] == pytest.approx([0.3, 0.08, whole["injected_particles"] * L0**2,
+                                                                          0.1])
 
 
 def _turned_channel(direction: str) -> dict:
@@ -233,6 +236,7 @@ def test_two_inflows_keep_their_own_buffers_and_volumes(tmp_path):
     record = inflow_record(sim)
     assert record[:, 0] == pytest.approx([0.5 * main.area, 0.3 * side.area], rel=1e-12)
     assert record[:, 1] == pytest.approx([entered[1] * L0_JUNCTION**3, entered[2] * L0_JUNCTION**3], rel=1e-12)
+    assert record[:, 2] == pytest.approx([b.row_count * L0_JUNCTION for b in (main, side)])  # the whole faces
     assert int((sim.state["type"] == 0).sum()) + sim.removed == sim.injected
 
 

@@ -28,7 +28,8 @@ def fields(i: int, n: int, dim: int, n_gauges: int = len(GAUGES)) -> dict[str, n
         "gauge_velocity": velocity(i, n_gauges, dim, 1.0),
         "gauge_surface_velocity": velocity(i, n_gauges, dim, 1.5),
         "discharges": np.array([0.2 + 0.01 * i, -0.05 * i]),
-        "inflows": np.array([[0.3 + 0.01 * i, 0.003 * i], [0.1, 0.001 * i]]),  # (discharge, volume) per inflow
+        # (discharge, volume, depth) per inflow
+        "inflows": np.array([[0.3 + 0.01 * i, 0.003 * i, 0.2], [0.1, 0.001 * i, 0.04 + 0.02 * (i % 2)]]),
     }
 
 

@@ -1,6 +1,7 @@
-"""The inflow_csv sink (mpsframe/sinks/inflow_csv.py): a discharge and a volume column per
-inflow with their units in the names, added on its own when the scene has inflows; in a
-real run its discharge is the hydrograph's and its volume the particles that entered."""
+"""The inflow_csv sink (mpsframe/sinks/inflow_csv.py): a discharge, a volume and a depth
+column per inflow with their units in the names, added on its own when the scene has
+inflows; in a real run its discharge is the hydrograph's, its volume the particles that
+entered and its depth the face's, or the rows a critical entry opens."""
 from __future__ import annotations
 
 import csv
@@ -23,15 +24,15 @@ def _rows(path):
 
 @pytest.mark.parametrize("dim,rate,volume", [(2, "m2ps", "m2"), (3, "m3ps", "m3")])
 def test_columns_carry_the_units_of_the_dimension(tmp_path, dim, rate, volume):
-    rows_in = [np.array([[0.5, 0.01 * i], [0.25, 0.0]]) for i in range(3)]
+    rows_in = [np.array([[0.5, 0.01 * i, 0.1], [0.25, 0.0, 0.06]]) for i in range(3)]
     frames = [Frame(t=i * S.DT, step=i, fields=freeze({"inflows": r})) for i, r in enumerate(rows_in)]
     sink = InflowCsv(InflowCsvParams())
     assert sink.fields_wanted() == frozenset({"inflows"})
     S.drive(sink, S.run_info(tmp_path, dim, 10), frames)
     rows = _rows(tmp_path / "inflows.csv")
-    assert rows[0] == ["t_s", f"river_q_{rate}", f"river_volume_{volume}", f"tributary_q_{rate}",
-                       f"tributary_volume_{volume}"]
-    assert [float(c) for c in rows[3]] == pytest.approx([2 * S.DT, 0.5, 0.02, 0.25, 0.0])
+    assert rows[0] == ["t_s", f"river_q_{rate}", f"river_volume_{volume}", "river_depth_m", f"tributary_q_{rate}",
+                       f"tributary_volume_{volume}", "tributary_depth_m"]
+    assert [float(c) for c in rows[3]] == pytest.approx([2 * S.DT, 0.5, 0.02, 0.1, 0.25, 0.0, 0.06])
 
 
 def test_a_scene_with_inflows_records_its_hydrograph_and_the_volume_that_entered(tmp_path):
@@ -46,8 +47,9 @@ def test_a_scene_with_inflows_records_its_hydrograph_and_the_volume_that_entered
     summary = run_simulation(resolve_file(scene), rundir.create_run_dir(out), progress=False)
     assert summary["status"] == "completed" and "inflow_csv" in summary["sinks"]
     rows = _rows(out / "inflows.csv")
-    assert rows[0] == ["t_s", "inlet_q_m2ps", "inlet_volume_m2"]
-    t, q, volume = np.array([[float(c) for c in r] for r in rows[1:]]).T
+    assert rows[0] == ["t_s", "inlet_q_m2ps", "inlet_volume_m2", "inlet_depth_m"]
+    t, q, volume, depth = np.array([[float(c) for c in r] for r in rows[1:]]).T
+    np.testing.assert_allclose(depth, 0.1)  # the whole 0.1 m face: five rows of 0.02 m
     np.testing.assert_allclose(q, np.interp(t, *zip(*hydrograph)), rtol=1e-5, atol=1e-9)
     assert (np.diff(volume) >= 0).all() and volume[0] == 0.0
     one_layer = 5 * 0.02**2  # five lattice points on the 0.1 m face

@@ -187,10 +187,10 @@ def test_mcap_records_the_inflows_by_name_and_column(tmp_path):
     got = [d for t, d in msgs if t == "/mpsframe/inflows"]
     assert len(got) == 3
     for fr, d in zip(frames, got):
-        assert [(x.label, x.size, x.stride) for x in d.layout.dim] == [("river,tributary", 2, 4),
-                                                                      ("discharge,volume", 2, 2)]
+        assert [(x.label, x.size, x.stride) for x in d.layout.dim] == [("river,tributary", 2, 6),
+                                                                      ("discharge,volume,depth", 3, 3)]
         names, columns, rows = rm.decode_table(d)
-        assert (names, columns) == (list(S.INFLOWS), ["discharge", "volume"])
+        assert (names, columns) == (list(S.INFLOWS), ["discharge", "volume", "depth"])
         np.testing.assert_array_equal(rows, fr.fields["inflows"].astype(np.float32))
     assert json.loads(meta["mpsframe.run"]["inflow_names"]) == list(S.INFLOWS)
 
@@ -203,7 +203,7 @@ def test_rerun_and_export_carry_the_inflows(tmp_path, capsys):
         ent = read_rrd(path)
         assert not any(e.startswith("/sections") for e in ent)  # discharges were not asked for
         for j, name in enumerate(S.INFLOWS):
-            for c, column_name in enumerate(("discharge", "volume")):
+            for c, column_name in enumerate(("discharge", "volume", "depth")):
                 _assert_logged(ent[f"/inflows/{name}/{column_name}"],
                                [dtype(f.fields["inflows"][j, c]) for f in frames], frames)
 

@@ -151,9 +151,10 @@ def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_
     assert len(msgs) == len(rows) == n_frames
     for msg, row in zip(msgs, rows):
         names, columns, values = rm.decode_table(msg)
-        assert (names, columns) == (["inlet"], ["discharge", "volume"])
+        assert (names, columns) == (["inlet"], ["discharge", "volume", "depth"])
         np.testing.assert_allclose(values[0], row[1:], rtol=1e-6, atol=1e-12)
         assert values[0, 0] == pytest.approx(0.5 * 0.1, rel=1e-6)  # 0.5 m/s through the 0.1 m face
+        assert values[0, 2] == pytest.approx(0.1, rel=1e-6)  # the whole face: 4 rows of 0.025 m
     summary = json.loads((out / "summary.json").read_text())
     assert summary["sinks"]["ros2"]["outputs"] == ["ROS 2 topics /mpsframe/particles, /mpsframe/inflows"]  # no gauges
     volumes = [rm.decode_table(m)[2][0, 1] for m in msgs]
