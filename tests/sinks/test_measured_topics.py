@@ -208,6 +208,28 @@ def test_rerun_and_export_carry_the_inflows(tmp_path, capsys):
                                [dtype(f.fields["inflows"][j, c]) for f in frames], frames)
 
 
+def test_export_of_a_recording_from_before_the_depth_carries_its_two_columns(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("rerun")
+    pytest.importorskip("mcap_ros2")
+    from mpsframe.sinks.cli_commands import main
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    monkeypatch.setattr(rm, "INFLOW_COLUMNS", ("discharge", "volume"))  # the layout such a recording has
+    frames = [S.frame(i, 500, 2) for i in range(3)]
+    old = [type(f)(t=f.t, step=f.step, fields={**f.fields, "inflows": f.fields["inflows"][:, :2]}) for f in frames]
+    S.drive(McapSink(McapParams(inflows=True)), _run(tmp_path, 2), old)
+    monkeypatch.undo()
+    out = tmp_path / "out.rrd"
+    assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(out)]) == 0
+    assert "3 inflow samples" in capsys.readouterr().out
+    ent = read_rrd(out)
+    for j, name in enumerate(S.INFLOWS):
+        for c, column_name in enumerate(("discharge", "volume")):
+            _assert_logged(ent[f"/inflows/{name}/{column_name}"],
+                           [np.float32(f.fields["inflows"][j, c]) for f in frames], frames)
+        assert f"/inflows/{name}/depth" not in ent
+
+
 def test_a_scene_without_gauges_records_no_gauge_topic(tmp_path, capsys):
     pytest.importorskip("mcap_ros2")
     from mpsframe.sinks.mcap_sink import McapParams, McapSink
