@@ -18,6 +18,7 @@ from pydantic_core import PydanticUndefined
 from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, memory_estimate, memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
+from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.sinks.registry import SINKS
@@ -142,7 +143,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append(f"layers     wall {num.wall_layers}, dummy {num.dummy_layers}")
     lines += gate_lines(sc, sim.particles.gate)
     lines += inflow_lines(sc, sim.particles.inflows, cfg.run.start_time, cfg.run.end_time,
-                          sim.state["x"][sim.state["type"] == 0])
+                          sim.state["x"][sim.state["type"] == FLUID])
     lines += fill_lines(sc, l0)
     lines += snap_lines(sc, l0)
     lines.append("")
