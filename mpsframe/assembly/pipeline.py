@@ -24,6 +24,7 @@ from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.neighbours import build_skinned_rows, pairs_within
+from mpsframe.config.models import downward_g
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.skin import count_outrun, local_skins
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure
@@ -216,7 +217,7 @@ def build_simulation(res: Resolved) -> Simulation:
     kernel = res.stages["kernel"].build(scene_context(res))
     ctx = scene_context(res, kernel)
     particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0,
-                                start_time=cfg.run.start_time, gravity=-float(cfg.physics.gravity[-1]))
+                                start_time=cfg.run.start_time, gravity=downward_g(cfg.physics.gravity))
     state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal, particles.depth)
     if particles.gate is not None:
         state.arrays["gate"] = particles.gate

@@ -99,7 +99,7 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
             raise ConfigError(f"invalid config: {format_location(('scene', 'inflows', k, 'entry'), lines, source)}: "
                               f"inflow '{f.name}' enters at its critical depth, which needs gravity along the last "
                               f"axis, pointing down (physics.gravity is {g}); use entry 'face'.")
-    buffers = build_inflow_buffers(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0, -g[-1])
+    buffers = build_inflow_buffers(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0, downward_g(g))
     dom = cfg.scene.domain
     for k, (f, b) in enumerate(zip(cfg.scene.inflows, buffers)):
         where = format_location(("scene", "inflows", k), lines, source)

@@ -5,7 +5,7 @@ particles entered through (M l0^(D-1), which a ``velocity`` inflow's discharge i
 proportional to), not the geometric one."""
 from __future__ import annotations
 
-from mpsframe.config.models import Scene
+from mpsframe.config.models import Scene, downward_g
 from mpsframe.geometry.inflow import InflowBuffer, build_inflow_buffers
 
 
@@ -18,4 +18,4 @@ def fed_faces(config: dict) -> tuple[Scene, list[InflowBuffer]]:
     l0 = float(num["l0"])
     gravity = (config.get("physics") or {}).get("gravity") or [-9.81]
     return scene, build_inflow_buffers(scene, l0, int(num.get("wall_layers") or 1), int(num.get("dummy_layers") or 0),
-                                       float(num.get("wall_clearance", 0.3)) * l0, -float(gravity[-1]))
+                                       float(num.get("wall_clearance", 0.3)) * l0, downward_g(gravity))
