@@ -87,9 +87,11 @@ def inflow_phase(sim) -> Callable[[float], None]:
     pairs = [(f, b) for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows) if b.per_layer]
     cache = {"generation": None, "members": []}
     start = sim.res.config.run.start_time
-    # the volume (m^2, m^3) the front layer of a critical entry's buffer stands for at the start
-    heads = {b.name: b.phase(travelled_by(f, b, start)) * b.entry_area(f.rate_at(start, b.area))
-             for f, b in pairs if b.critical}
+    # per critical entry, the hydrograph's volume (m^2, m^3) at which the buffer's account is
+    # square: its volume at the start, less what the front layer already stands for then
+    origins = {b.name: f.volume_by(start, b.area)
+               - b.phase(travelled_by(f, b, start)) * b.entry_area(f.rate_at(start, b.area))
+               for f, b in pairs if b.critical}
 
     def members():
         if cache["generation"] != st.generation:
@@ -109,10 +111,9 @@ def inflow_phase(sim) -> Callable[[float], None]:
                 d1 = travelled_by(f, b, t1)
             else:  # the step's volume over the area it enters through, less a share of the volume run ahead
                 area = b.entry_area(rate, standing)
-                brought = f.volume_by(t1, b.area) - f.volume_by(t0, b.area)
-                ahead = (sim.entered.get(b.name, 0) * b.l0 ** st.dim + b.phase(d0) * area
-                         - (f.volume_by(t0, b.area) - f.volume_by(start, b.area) + heads[b.name]))
-                d1 = d0 + max(brought - ahead * min(1.0, dt / RELAX_S), 0.25 * brought) / area
+                v0, v1 = f.volume_by(t0, b.area), f.volume_by(t1, b.area)
+                ahead = sim.entered.get(b.name, 0) * b.l0 ** st.dim + b.phase(d0) * area - (v0 - origins[b.name])
+                d1 = d0 + max(v1 - v0 - ahead * min(1.0, dt / RELAX_S), 0.25 * (v1 - v0)) / area
             layers_crossing = b.wraps(d0, d1)
             if layers_crossing >= b.layers:
                 raise InflowFailure(f"inflow '{b.name}': a step of {dt:.3g} s carries {layers_crossing} layers of "
