@@ -278,6 +278,31 @@ def _s(v: Any, fmt: str = ".3g") -> str:
     return "?" if v is None else format(v, fmt)
 
 
+def _phase_lines(summary: dict[str, Any]) -> list[str]:
+    """The time per phase, with the first step of each segment apart where the summary
+    records it: that step compiles the numba kernels (or loads their cache), which on a
+    first run can outweigh all the steps after it."""
+    phases = dict(summary.get("phase_time_s") or {})
+    if not phases:
+        return []
+    loop = summary.get("loop_wall_s") or 0.0
+    rows = list(phases.items()) + [("(outputs, solver side)", summary.get("output_prepare_s", 0.0))]
+    first = summary.get("first_step_phase_s")
+    if first is None:  # a summary written before the first step was kept apart
+        return ["  phases        seconds   % of the stepping wall time"] + [
+            f"    {name:<24}{sec:9.3f}  {100.0 * sec / loop if loop > 0 else 0.0:5.1f}%" for name, sec in rows]
+    first_walls = [sg.get("first_step_s") for sg in summary.get("segments") or []]
+    warm_loop = loop - sum(w for w in first_walls if w is not None)
+    lines = ["  phases        seconds   % of the stepping wall time, after the first step"
+             " + the first step (s; numba compile or cache load)"]
+    for name, sec in rows:
+        once = float(first.get(name, 0.0))
+        warm = sec - once
+        pct = 100.0 * warm / warm_loop if warm_loop > 0 else 0.0
+        lines.append(f"    {name:<24}{warm:9.3f}  {pct:5.1f}%  + {once:.3f}")
+    return lines
+
+
 def summary_table(summary: Mapping[str, Any]) -> str:
     """The end-of-run table printed by ``mpsframe run``."""
     p = summary.get("particles", {})
@@ -316,14 +341,7 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     if summary.get("peak_memory_mib") is not None:
         lines.append(f"  memory        peak {summary['peak_memory_mib']:.0f} MiB resident (the process, Python and "
                      "numba included; `mpsframe check` estimates it before a run)")
-    loop = summary.get("loop_wall_s") or 0.0
-    phases = dict(summary.get("phase_time_s") or {})
-    if phases:
-        lines.append("  phases        seconds   % of the stepping wall time")
-        rows = list(phases.items()) + [("(outputs, solver side)", summary.get("output_prepare_s", 0.0))]
-        for name, sec in rows:
-            pct = 100.0 * sec / loop if loop > 0 else 0.0
-            lines.append(f"    {name:<24}{sec:9.3f}  {pct:5.1f}%")
+    lines.extend(_phase_lines(summary))
     sol = summary.get("solver") or {}
     if sol.get("solves"):
         lines.append(f"  solver        {sol['solves']} solves, iterations mean {sol['iterations_mean']:.1f}, "

@@ -60,6 +60,9 @@ class RunClock:
     age_at_call: float | None  # process age then (s), None if unknown
     first_step_begin: float | None = None
     first_step_end: float | None = None
+    # seconds per phase in this segment's first step, which compiles the numba kernels or
+    # loads their cache: the summary keeps it apart from the phases' running cost
+    first_step_phases: dict[str, float] | None = None
     loop_end: float | None = None
     steps_before: int = 0  # steps of the earlier segments of a resumed run
     previous: dict[str, Any] | None = None  # the summary those segments left
@@ -84,7 +87,7 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
     wall = base + now - clock.call
     segment = {"t_from": clock.previous["t_reached"] if clock.previous else cfg.run.start_time,
                "t_to": sim.t if sim else None, "steps": steps - clock.steps_before, "wall_time_s": wall,
-               "steps_per_s": rate, "status": status,
+               "steps_per_s": rate, "first_step_s": first, "status": status,
                "dt_min_s": sim.dt_min if sim and sim.dt_max > 0 else None,
                "dt_max_s": sim.dt_max if sim and sim.dt_max > 0 else None,
                "peak_memory_mib": peak_memory_mib()}
@@ -94,6 +97,9 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
     n = sim.state.n if sim else 0
     counts = sim.particles.counts() if sim else {}
     phase = dict(sim.timers) if sim else {}
+    first_phases = dict((clock.previous or {}).get("first_step_phase_s") or {})
+    for name, sec in (clock.first_step_phases or {}).items():
+        first_phases[name] = first_phases.get(name, 0.0) + sec
     return {
         "status": status,
         "message": message,
@@ -133,6 +139,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "dt_s": _dt_range(earlier + [segment]),
         "particle_steps_per_s": n * rate if rate is not None else None,
         "phase_time_s": phase,
+        # the part of phase_time_s spent in the first step of each segment (compiling)
+        "first_step_phase_s": first_phases,
         # the largest of the segments': each is its own process
         "peak_memory_mib": _largest(sg.get("peak_memory_mib") for sg in earlier + [segment]),
         "output_prepare_s": outputs.prepare_s if outputs else 0.0,

@@ -75,6 +75,11 @@ def test_a_resumed_run_ends_where_the_uninterrupted_run_ends(collapse, tmp_path)
     assert second["solver"]["solves"] == whole["solver"]["solves"]
     assert second["loop_wall_s"] > first["loop_wall_s"]  # summed over segments, as the phase times
     assert second["peak_memory_mib"] == max(s["peak_memory_mib"] for s in segments)  # each its own process
+    # each segment's first step (it compiles or loads numba's cache) is kept apart, phase by phase
+    assert all(s["first_step_s"] > 0 for s in segments)
+    for name, once in second["first_step_phase_s"].items():
+        assert once >= first["first_step_phase_s"][name] and once <= second["phase_time_s"][name]
+    assert sum(second["first_step_phase_s"].values()) > sum(first["first_step_phase_s"].values())
     assert json.loads((tmp_path / "split" / rundir.SUMMARY_FILE).read_text())["status"] == "completed"
 
 

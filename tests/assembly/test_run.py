@@ -99,6 +99,11 @@ def test_tiny_run_writes_every_file(tmp_path, mps):
     assert js["t_reached"] == pytest.approx(0.01)
     assert set(js["particles"]) == {"fluid", "wall", "dummy"} and js["particles"]["fluid"] == 100
     assert "ppe_solve" in js["phase_time_s"] and all(v >= 0 for v in js["phase_time_s"].values())
+    # the first step's share of each phase: part of it, the same phases, within the step's own wall time
+    once = js["first_step_phase_s"]
+    assert set(once) == set(js["phase_time_s"])
+    assert all(0 <= once[k] <= js["phase_time_s"][k] for k in once)
+    assert 0 < sum(once.values()) <= js["first_step_s"]
     # MiB of this process (numpy and numba alone take tens), not KiB or bytes misread
     assert 20.0 < js["peak_memory_mib"] < 24 * 1024
     assert js["stages"] == {k: s.name for k, s in res.stages.items()}

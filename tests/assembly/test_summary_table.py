@@ -1,6 +1,7 @@
 """The end-of-run table (mpsframe/assembly/inspect.py:summary_table) on a run whose
 open outlet removed fluid, or whose inflows brought it: the start counts, what came
-and went, and what remains are named, and the rows a critical entry used."""
+and went, and what remains are named, and the rows a critical entry used; the phase
+times with the first (compiling) step apart."""
 from __future__ import annotations
 
 from mpsframe.assembly.inspect import summary_table
@@ -60,3 +61,18 @@ def test_the_peak_memory_is_shown_when_recorded():
     assert "memory " not in summary_table(summary)  # a summary written before it was recorded
     summary["peak_memory_mib"] = 612.4
     assert "  memory        peak 612 MiB resident" in summary_table(summary)
+
+
+def test_the_phases_keep_the_first_step_apart():
+    summary = _summary(150)
+    # a first run: the first step compiled for 30 s, the next 99 steps ran 2 s of neighbours and 6 s of solve
+    summary.update(phase_time_s={"neighbours": 20.0, "ppe_solve": 16.0}, loop_wall_s=40.0, output_prepare_s=0.0,
+                   first_step_phase_s={"neighbours": 18.0, "ppe_solve": 10.0},
+                   segments=[{"first_step_s": 30.0}])
+    text = summary_table(summary)
+    assert "after the first step + the first step" in text
+    assert "    neighbours                  2.000   20.0%  + 18.000" in text
+    assert "    ppe_solve                   6.000   60.0%  + 10.000" in text
+    # a summary written before the first step was kept apart: the totals, as they were shown
+    del summary["first_step_phase_s"]
+    assert "    neighbours                 20.000   50.0%" in summary_table(summary)
