@@ -1,6 +1,8 @@
 """The ``replay`` and ``export`` subcommands; ``mpsframe.cli`` adds them with
 :func:`register_commands`.  Each ``func`` takes the argparse Namespace and returns an
-exit code: 0 done, 1 an error (one paragraph on stderr, no traceback), 130 interrupted.
+exit code, as ``mpsframe run`` does: 0 done, 2 bad input (a missing file, one that is not
+an MCAP recording, an extra not installed), 1 a failure reading or writing, 130
+interrupted; every error is one paragraph on stderr, no traceback.
 """
 from __future__ import annotations
 
@@ -11,13 +13,16 @@ from pathlib import Path
 from typing import Callable
 
 
-def _fail(message: str) -> int:
+BAD_INPUT, FAILURE = 2, 1  # the exit codes of mpsframe.cli
+
+
+def _fail(message: str, code: int = FAILURE) -> int:
     print(textwrap.fill(message, width=88, break_long_words=False, break_on_hyphens=False), file=sys.stderr)
-    return 1
+    return code
 
 
 def _guarded(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
-    """Turn the expected failures into one clear paragraph and exit code 1."""
+    """Turn the expected failures into one clear paragraph and their exit code."""
 
     def wrapper(args: argparse.Namespace) -> int:
         from mpsframe.sinks.base import SinkUnavailable
@@ -28,9 +33,9 @@ def _guarded(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Nam
         except KeyboardInterrupt:
             print("interrupted", file=sys.stderr)
             return 130
-        except (RecordingError, SinkUnavailable) as exc:
-            return _fail(f"mpsframe {args.command}: {exc}")
-        except (ValueError, OSError) as exc:
+        except (RecordingError, SinkUnavailable, ValueError) as exc:
+            return _fail(f"mpsframe {args.command}: {exc}", BAD_INPUT)
+        except OSError as exc:
             return _fail(f"mpsframe {args.command}: {exc}")
         except Exception as exc:  # a corrupt recording surfaces as McapError and friends
             name = type(exc).__name__

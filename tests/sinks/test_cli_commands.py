@@ -26,7 +26,7 @@ def test_register_commands_sets_func():
 @pytest.mark.parametrize("command", ["replay", "export"])
 def test_missing_file(tmp_path, capsys, command):
     missing = tmp_path / "nope.mcap"
-    assert main([command, str(missing)]) == 1
+    assert main([command, str(missing)]) == 2  # bad input, as mpsframe run exits
     err = " ".join(capsys.readouterr().err.split())
     assert "no such file" in err and "Traceback" not in err
 
@@ -35,7 +35,7 @@ def test_missing_file(tmp_path, capsys, command):
 def test_not_an_mcap(tmp_path, capsys, command):
     bad = tmp_path / "bad.mcap"
     bad.write_text("hello, not a recording\n")
-    assert main([command, str(bad)]) == 1
+    assert main([command, str(bad)]) == 2
     err = " ".join(capsys.readouterr().err.split())
     assert "not an MCAP file" in err and "Traceback" not in err
 
@@ -52,7 +52,7 @@ def test_replay_without_ros_says_how_to_install(tmp_path):
             f"sys.exit(main(['replay', {str(tmp_path / 'run.mcap')!r}]))\n")
     r = subprocess.run([sys.executable, "-c", code], env=subprocess_env(drop=("RMW_IMPLEMENTATION",)),
                        capture_output=True, text=True, timeout=60)
-    assert r.returncode == 1, r.stderr
+    assert r.returncode == 2, r.stderr
     assert ".[ros]" in r.stderr and "Traceback" not in r.stderr
 
 
