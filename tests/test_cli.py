@@ -241,3 +241,10 @@ def test_check_and_run_say_what_the_lattice_changes(capsys, scene_factory, tmp_p
     assert cli.main(["run", str(changed), "--out", str(tmp_path / "changed_run"), "--no-progress"]) == 0
     err = capsys.readouterr().err
     assert "mpsframe: note: fluid[0]" in err and "mpsframe: note: solids[1] face y" in err, err
+    assert "(fill: volume fills the top layer in part)" in out
+    box["fill"] = "volume"  # the fifth layer at half its sites: the volume is held, and check says how
+    by_volume = mps.write_scene(tmp_path / "by_volume.yaml", cfg)
+    assert cli.main(["check", str(by_volume)]) == 0
+    out = capsys.readouterr().out
+    assert "holds" in out and "layers of l0 and its top layer at 50 % of its sites (fill: volume)" in out, out
+    assert "+0.0 % of its volume" in out or "-0.0 % of its volume" in out, out

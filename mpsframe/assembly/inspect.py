@@ -19,7 +19,7 @@ from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, memory_estimate,
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
-from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice
+from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice, top_layer
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
@@ -51,12 +51,24 @@ def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
         layers = block_layers(block.min, block.max, l0)
         stated = [b - a for a, b in zip(block.min, block.max)]
         held = [n * l0 for n in layers]
+        dims = " x ".join(f"{v:g}" for v in stated)
+        centre, part = top_layer(block.max[-1], l0)
+        if block.fill == "volume" and part > 0:
+            # the layer the top cuts is filled at `part` of its sites; the layers below it are whole
+            below = block_layers(block.min[-1:], [centre - 0.5 * l0], l0)[0]
+            held[-1] = (below + part) * l0
+            ratio = float(np.prod(held) / np.prod(stated))
+            got = " x ".join(f"{v:.4g}" for v in held)
+            out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers[:-1] + [below]))} layers of "
+                       f"l0 and its top layer at {100 * part:.0f} % of its sites (fill: volume) = {got} m: "
+                       f"{100 * (ratio - 1):+.1f} % of its volume")
+            continue
         ratio = float(np.prod(held) / np.prod(stated))
         if abs(ratio - 1.0) > tolerance:
-            dims = " x ".join(f"{v:g}" for v in stated)
             got = " x ".join(f"{v:.4g}" for v in held)
+            hint = " (fill: volume fills the top layer in part)" if part > 0 else ""
             out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers))} layers of l0 = {got} m: "
-                       f"{100 * (ratio - 1):+.1f} % of its volume (each extent is rounded to whole layers)")
+                       f"{100 * (ratio - 1):+.1f} % of its volume (each extent is rounded to whole layers){hint}")
     return out or ["fill       every fluid box is whole layers of l0"]
 
 

@@ -235,6 +235,11 @@ class FluidBox(MinMax):
 
     type: Literal["box"] = "box"
     velocity: Vector | None = None
+    fill: Literal["layers", "volume"] = Field(
+        "layers", description="'layers': whole layers of l0 only, so a depth between two layers is rounded "
+        "to the nearer (0.15 m holds 7 layers of 0.02 m, 0.14 m); 'volume': the layer that the box's top "
+        "cuts is filled at the part of it below the top (half its sites for 0.15 m), spread evenly, so the "
+        "box holds its volume")
 
 
 class Gauge(Strict):

@@ -72,6 +72,32 @@ def block_layers(lo, hi, l0: float) -> list[int]:
     return out
 
 
+def top_layer(hi: float, l0: float) -> tuple[float, float]:
+    """The lattice layer that a box's top ``hi`` (m) cuts, as (its centre in m, the part of
+    it below ``hi``, 0 to 1): (0.15, 0.5) for a top at 0.15 m with l0 = 0.02 m, whose
+    whole layers hold 0.14 m; (0.13, 0.75) for 0.135 m, whose whole layers, rounded to
+    the nearest, hold 0.14 m; a part of 0 where ``hi`` lies on a layer's edge."""
+    k = np.floor(hi / l0 - TIE)
+    part = hi / l0 - k
+    return float((k + 0.5) * l0), (0.0 if part >= 1.0 - TIE else float(part))
+
+
+# the offset of one row of an evenly filled layer from the next (3D): the golden ratio's
+# fraction, so that the filled sites of neighbouring rows do not line up
+_ROW_OFFSET = 0.6180339887498949
+
+
+def evenly_filled(p: np.ndarray, l0: float, fraction: float) -> np.ndarray:
+    """Which of the lattice points ``p`` (rows of one layer, m) to fill so that ``fraction``
+    of them are, spread evenly: along x every site whose share floor(f (i + 1) + r) rises
+    (a Bresenham line), each row y offset by r = j x 0.618 in 3D.  The choice depends only
+    on a point's lattice index, not on which other points are asked."""
+    i = np.round(p[:, 0] / l0 - 0.5)
+    # + 1e-6: a fraction a rounding below 1/4 still fills every fourth site
+    r = (np.round(p[:, 1] / l0 - 0.5) * _ROW_OFFSET if p.shape[1] == 3 else 0.0) + 1e-6
+    return np.floor(fraction * (i + 1) + r) - np.floor(fraction * i + r) >= 1
+
+
 def snap_ties(dist: np.ndarray, l0: float) -> np.ndarray:
     """Signed distances (m) within ``TIE`` l0 of a multiple of l0/2 set to that multiple.
 
@@ -139,7 +165,16 @@ def build_particles(
             in_domain &= ~inside_buffers(buffers, p)
         for block in scene.fluid:
             # half-open [min, max): a lattice centre on a block face belongs to one block only
-            inside = np.all((p >= np.asarray(block.min) - tie) & (p < np.asarray(block.max) - tie), axis=1)
+            lo_b, hi_b = np.asarray(block.min), np.asarray(block.max)
+            inside = np.all((p >= lo_b - tie) & (p < hi_b - tie), axis=1)
+            if block.fill == "volume":  # the layer the top cuts, filled at the part of it below the top
+                centre, part = top_layer(hi_b[-1], l0)
+                if part > 0:
+                    row = (np.all((p[:, :-1] >= lo_b[:-1] - tie) & (p[:, :-1] < hi_b[:-1] - tie), axis=1)
+                           & (np.abs(p[:, -1] - centre) < tie) & (p[:, -1] >= lo_b[-1] - tie))
+                    inside &= ~row
+                    row[row] = evenly_filled(p[row], l0, part)
+                    inside |= row
             inside &= (dist > 0) & (dist >= clearance - tie) & in_domain & ~fluid
             if block.velocity is not None:
                 vel[inside] = np.asarray(block.velocity, float)
