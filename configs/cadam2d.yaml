@@ -17,9 +17,11 @@ scene:
   # open at the top: a splash drop thrown over the 2 m high flume is lost, not a failure
   # (at l0 = 0.02 m one left at t = 12.15 s, where the overflow plunges into the pool)
   domain: {min: [0.0, 0.0], max: [=length, 2.0], remove_outside: true}
+  # fill: volume — at l0 = 0.02 m 0.75 m and 0.15 m are 37.5 and 7.5 layers; whole layers
+  # would hold 0.74 m and 0.14 m, so the top layer is filled at every other site
   fluid:
-    - {min: [0.0, 0.0], max: [=x_gate, =h_reservoir]}
-    - {min: [=x_toe + sill_half_length, 0.0], max: [=length, =h_pool]}
+    - {min: [0.0, 0.0], max: [=x_gate, =h_reservoir], fill: volume}
+    - {min: [=x_toe + sill_half_length, 0.0], max: [=length, =h_pool], fill: volume}
   solids:
     - {type: tank, min: [0.0, 0.0], max: [=length, 2.0]}
     - type: bed_profile

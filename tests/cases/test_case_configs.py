@@ -55,15 +55,19 @@ def test_bend90_runs_two_steps_coarse():
 def test_cadam2d_counts_at_paper_resolution():
     counts, l0 = particle_counts("cadam2d.yaml")
     n_fluid = counts["fluid"]
-    # reservoir: 15.5 m x 0.75 m; pool: 0.15 m deep from the sill's falling face to x = 38 m
-    xs, zs = centres(0.0, 15.5, l0), centres(0.0, 0.75, l0)
-    reservoir = xs.size * zs.size
-    px, pz = np.meshgrid(centres(28.5, 38.0, l0), centres(0.0, 0.15, l0), indexing="ij")
+    # reservoir: 15.5 m x 0.75 m; pool: 0.15 m deep from the sill's falling face to x = 38 m.
+    # 0.75 and 0.15 m are 37.5 and 7.5 layers at 0.02 m: the config fills by volume, so the
+    # layer at 0.75 m (0.15 m) holds every other lattice site
+    xs, zs = centres(0.0, 15.5, l0), centres(0.0, 0.75 + 0.5 * l0, l0)
+    reservoir = xs.size * (zs.size - 1) + xs.size // 2
+    px, pz = np.meshgrid(centres(28.5, 38.0, l0), centres(0.0, 0.15 + 0.5 * l0, l0), indexing="ij")
     sill = np.interp(px, [25.5, 28.5, 31.5], [0.0, 0.4, 0.0])
-    pool = int((pz > sill).sum())
+    wet = pz > sill
+    top = np.isclose(pz, 0.15)
+    pool = int((wet & ~top).sum()) + int((wet & top).sum()) // 2
     assert abs(n_fluid - (reservoir + pool)) <= 0.01 * (reservoir + pool), (n_fluid, reservoir, pool)
     volume = 15.5 * 0.75 + (38.0 - 31.5) * 0.15 + 0.5 * (31.5 - 30.375) * 0.15
-    assert abs(n_fluid * l0**2 - volume) / volume < 0.02  # 0.75 m is 37.5 layers at 0.02 m
+    assert abs(n_fluid * l0**2 - volume) / volume < 0.002, n_fluid * l0**2 / volume  # whole layers: -1.8 %
 
 
 def test_bend90_counts_at_paper_resolution():
