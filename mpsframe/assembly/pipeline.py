@@ -19,12 +19,12 @@ import scipy.sparse as sp
 
 from mpsframe.assembly.inflows import InflowFailure, inflow_phase, inflow_speeds
 from mpsframe.assembly.resolve import Resolved
+from mpsframe.config.models import downward_g
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
 from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.neighbours import build_skinned_rows, pairs_within
-from mpsframe.config.models import downward_g
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.skin import count_outrun, local_skins
 from mpsframe.core.ppe import assemble_ppe, assemble_ppe_corrected, gather_pressure, number_unknowns, scatter_pressure

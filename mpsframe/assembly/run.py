@@ -162,10 +162,11 @@ def run_simulation(
             if clock.first_step_begin is None:
                 clock.first_step_begin = time.perf_counter()
             step_start = StepStart.of(sim)
-            timers_before = dict(sim.timers) if clock.first_step_end is None else None
+            first_step = clock.first_step_end is None
+            timers_before = dict(sim.timers) if first_step else {}
             sim.step(dt)
             step_start = None
-            if clock.first_step_end is None:
+            if first_step:
                 clock.first_step_end = time.perf_counter()
                 clock.first_step_phases = {k: v - timers_before.get(k, 0.0) for k, v in sim.timers.items()}
                 bar.start(sim.t, sim.step_index)  # rates and ETA without the first (compiling) step
