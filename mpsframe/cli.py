@@ -220,11 +220,45 @@ def _positive_int(text: str) -> int:
     return v
 
 
+_VERSIONED = ("numba", "numpy", "scipy", "pyamg", "pydantic", "mcap", "rerun-sdk", "ros-jazzy-rclpy")
+
+
+def version_text() -> str:
+    """mpsframe's version and those of the packages a bug report needs (read from the
+    installed metadata, nothing imported); an optional one not installed says so."""
+    from importlib import metadata
+
+    from mpsframe import __version__
+
+    def installed(name: str) -> str:
+        try:
+            return metadata.version(name)
+        except metadata.PackageNotFoundError:
+            return "not installed"
+
+    python = ".".join(str(v) for v in sys.version_info[:3])
+    packages = ", ".join(f"{name} {installed(name)}" for name in _VERSIONED)
+    return f"mpsframe {__version__} (Python {python}; {packages})"
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: print :func:`version_text` and exit 0, before any command is needed."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help="print the version of mpsframe and of its main dependencies, and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(textwrap.fill(version_text(), width=100, break_long_words=False))
+        parser.exit(EXIT_OK)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mpsframe", description="Config-driven modified-MPS particle simulator for free-surface flow.",
         epilog="exit codes: 0 done, 1 output/internal failure, 2 invalid input, 3 step failure, "
                "130/143 stopped by SIGINT/SIGTERM")
+    parser.add_argument("--version", "-V", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="run a scene into a run directory",

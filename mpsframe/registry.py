@@ -19,6 +19,8 @@ from typing import Any, Callable, Generic, TypeVar
 
 from pydantic import BaseModel
 
+from mpsframe.config.key_names import did_you_mean
+
 T = TypeVar("T")
 
 
@@ -95,7 +97,8 @@ class Registry(Generic[T]):
             return self._entries[name].impl
         except KeyError:
             raise RegistryError(
-                f"unknown {self.kind} type '{name}'; valid: " + ", ".join(f"{e.name} ({e.origin})" for e in self.entries())
+                f"unknown {self.kind} type '{name}';{did_you_mean(name, self.names())} valid: "
+                + ", ".join(f"{e.name} ({e.origin})" for e in self.entries())
             ) from None
 
     def entries(self) -> list[Entry[T]]:

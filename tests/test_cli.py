@@ -109,6 +109,21 @@ def test_help_lists_all_commands(mps):
 
 
 # -- in-process runs ---------------------------------------------------------------------------
+@pytest.mark.parametrize("flag", ["--version", "-V"])
+def test_version_names_mpsframe_and_its_main_dependencies(capsys, flag):
+    from importlib import metadata
+
+    import mpsframe
+
+    with pytest.raises(SystemExit) as stop:
+        cli.main([flag])
+    out = " ".join(capsys.readouterr().out.split())
+    assert stop.value.code == 0
+    assert mpsframe.__version__ == metadata.version("mpsframe")  # the package and its metadata agree
+    assert out.startswith(f"mpsframe {mpsframe.__version__} (Python ")
+    assert f"numba {metadata.version('numba')}" in out and f"pyamg {metadata.version('pyamg')}" in out
+
+
 def test_step_failure_exit_3(tmp_path, capsys, mps, tiny_scene):
     out = tmp_path / "fail"
     code = cli.main(["run", str(tiny_scene), "--out", str(out), "--set", "numerics.stages.solver={type: cg, maxiter: 1}"])

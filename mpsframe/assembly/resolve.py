@@ -83,7 +83,7 @@ def _instantiate(registry, choice, loc: tuple, lines: LineMap, source: str, rety
     try:
         params = impl.Params.model_validate(choice.params())
     except ValidationError as err:
-        raise ConfigError(explain_validation_error(err, lines, source, prefix=loc)
+        raise ConfigError(explain_validation_error(err, lines, source, prefix=loc, model=impl.Params)
                           + _unknown_parameter_hint(err, impl, loc, retyped)) from None
     return impl(params)
 

@@ -7,10 +7,11 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from mpsframe.config.files import read_text
 from mpsframe.config.hydrograph_file import HydrographFileError, read_hydrograph
+from mpsframe.config.key_names import did_you_mean, keys_at
 from mpsframe.config.models import Config
 
 
@@ -55,6 +56,21 @@ def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
     return data, (_line_map(node) if node is not None else {})
 
 
+def _names_a_choice(parts: list[str]) -> bool:
+    """``numerics.stages.<slot>`` or ``outputs.<k>``: where a bare name stands for
+    ``{type: name}`` (mpsframe/config/models.py, NamedChoice)."""
+    return (len(parts) == 3 and parts[:2] == ["numerics", "stages"]) or (len(parts) == 2 and parts[0] == "outputs")
+
+
+def _as_section(node: dict | list, key: str | int, parts: list[str]) -> Any:
+    """``node[key]``, for an override to descend into: a stage or sink given by its bare
+    name becomes its section ``{type: name}`` first, so that ``--set
+    numerics.stages.solver.rtol=1e-4`` works on ``solver: pbicgstab``."""
+    if isinstance(node[key], str) and _names_a_choice(parts):
+        node[key] = {"type": node[key]}
+    return node[key]
+
+
 def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
     """Apply ``a.b.c=value`` overrides in place; ``value`` is parsed as YAML, list items
     are addressed by index (``outputs.0.every_s=0.1``)."""
@@ -81,12 +97,13 @@ def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str,
                 if last:
                     node[idx] = value
                 else:
-                    node = node[idx]
+                    node = _as_section(node, idx, parts[:k + 1])
             elif isinstance(node, dict):
                 if last:
                     node[part] = value
                 else:
-                    node = node.setdefault(part, {})
+                    node.setdefault(part, {})
+                    node = _as_section(node, part, parts[:k + 1])
             else:
                 raise ConfigError(f"--set '{item}': '{'.'.join(parts[:k])}' is a value, not a section.")
     return data
@@ -149,13 +166,18 @@ def format_location(loc: tuple, lines: LineMap, source: str) -> str:
     return f"{dotted} ({source}, line {line})" if line else f"{dotted} ({source})"
 
 
-def explain_validation_error(err: ValidationError, lines: LineMap, source: str, prefix: tuple = ()) -> str:
+def explain_validation_error(err: ValidationError, lines: LineMap, source: str, prefix: tuple = (),
+                             model: type[BaseModel] | None = None) -> str:
+    """One paragraph naming each offending key (its YAML path and line). ``model``: the
+    model ``err`` came from, so that an unknown key gets the closest valid one."""
     parts = []
     for e in err.errors()[:5]:
         loc = prefix + tuple(e["loc"])
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
-            msg = "unknown key (check its spelling; `mpsframe schema` lists the valid keys)"
+            hint = did_you_mean(e["loc"][-1], keys_at(model, tuple(e["loc"])[:-1])) if model else ""
+            msg = f"unknown key;{hint} (`mpsframe schema` lists the valid keys)" if hint else \
+                "unknown key (check its spelling; `mpsframe schema` lists the valid keys)"
         elif e["type"] == "missing":
             msg = "required key is missing"
         elif msg.startswith("Value error, "):
@@ -200,5 +222,5 @@ def load_config(path: Path, overrides: Iterable[str] = (),
     try:
         cfg = Config.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(explain_validation_error(err, lines, Path(path).name)) from None
+        raise ConfigError(explain_validation_error(err, lines, Path(path).name, model=Config)) from None
     return cfg, data, lines

@@ -7,7 +7,7 @@ which knows the registries.
 """
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
@@ -404,15 +404,40 @@ class Physics(Strict):
     gravity: Vector | None = Field(None, description="m/s^2; default (0, -9.8) in 2D, (0, 0, -9.8) in 3D")
 
 
-class StageChoice(BaseModel):
-    """``{type: name, <the stage's own parameters>}``; parameters are validated against
-    the chosen stage in the second phase."""
+def _section_or_bare_name(schema: dict[str, Any], model: type) -> None:
+    """The JSON schema of a choice: its section, or the bare name of what it chooses
+    (``kernel: koshizuka``); a stage slot's section may leave out ``type``
+    (:class:`Stages` keeps the default method then)."""
+    section = {k: v for k, v in schema.items() if k not in ("title", "description")}
+    if getattr(model, "type_may_be_left_out", False):
+        section.pop("required", None)
+    bare = {"type": "string", "description": "the name alone: {type: name} with its default parameters"}
+    for key in [k for k in schema if k not in ("title", "description")]:
+        del schema[key]
+    schema["anyOf"] = [section, bare]
 
-    model_config = ConfigDict(extra="allow")
+
+class NamedChoice(BaseModel):
+    """A stage or sink chosen by name: ``{type: name, <its own parameters>}``, or the bare
+    name for ``{type: name}``. The parameters are validated against the chosen one in
+    the second phase (mpsframe/assembly/resolve.py)."""
+
+    model_config = ConfigDict(extra="allow", json_schema_extra=_section_or_bare_name)
     type: str
+
+    @model_validator(mode="before")
+    @classmethod
+    def _bare_name(cls, data):
+        return {"type": data} if isinstance(data, str) else data
 
     def params(self) -> dict[str, Any]:
         return dict(self.model_extra or {})
+
+
+class StageChoice(NamedChoice):
+    """``{type: name, <the stage's own parameters>}``, or ``name``."""
+
+    type_may_be_left_out: ClassVar[bool] = True
 
 
 def _choice(name: str):
@@ -432,8 +457,8 @@ STAGE_DEFAULTS = {
 
 
 class Stages(Strict):
-    """The stage chosen for each slot; a slot given without ``type`` keeps the default
-    method and takes the other keys as its parameters."""
+    """The stage chosen for each slot, by its section or its bare name; a slot given
+    without ``type`` keeps the default method and takes the other keys as its parameters."""
 
     @model_validator(mode="before")
     @classmethod
@@ -441,6 +466,8 @@ class Stages(Strict):
         if isinstance(data, dict):
             data = dict(data)
             for slot, value in data.items():
+                if isinstance(value, str):
+                    data[slot] = value = {"type": value}
                 if isinstance(value, dict) and "type" not in value and slot in STAGE_DEFAULTS:
                     data[slot] = {"type": STAGE_DEFAULTS[slot], **value}
         return data
@@ -495,14 +522,8 @@ class Run(Strict):
         return self
 
 
-class OutputChoice(BaseModel):
-    """``{type: sink-name, every_s: ..., <the sink's own parameters>}``."""
-
-    model_config = ConfigDict(extra="allow")
-    type: str
-
-    def params(self) -> dict[str, Any]:
-        return dict(self.model_extra or {})
+class OutputChoice(NamedChoice):
+    """``{type: sink-name, every_s: ..., <the sink's own parameters>}``, or ``sink-name``."""
 
 
 class Config(Strict):

@@ -143,6 +143,8 @@ class Sink(ABC):
     (see :class:`SinkHost`), so it may block on I/O without slowing the solver."""
 
     name: ClassVar[str]
+    #: what messages call it, as a stage's ``kind`` ("the sink 'vtk' takes: ...")
+    kind: ClassVar[str] = "sink"
     Params: ClassVar[type[SinkParams]] = SinkParams
     #: fields this sink reads; the solver copies only these
     wants: ClassVar[frozenset[str]] = frozenset()

@@ -199,3 +199,34 @@ def test_corrected_laplacian_with_a_symmetric_solver_is_refused(tmp_path, mps):
     with pytest.raises(ConfigError, match="numerics.laplacian .*bicgstab"):
         resolve_file(path)
     resolve_file(path, ["numerics.stages.solver.type=bicgstab"])  # accepted
+
+
+@pytest.mark.parametrize("changes,needle", [
+    ({"run": {"end_tim": 1.0}}, "run.end_tim (bad.yaml, line"),
+    ({"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.5], "fil": "volume"}]}}, "did you mean 'fill'?"),
+    ({"numerics": {"re_laplace": 2.1}}, "did you mean 're_laplacian'?"),
+    ({"numerics": {"stages": {"solver": {"type": "cg", "rtl": 1e-6}}}}, "did you mean 'rtol'?"),
+    ({"outputs": [{"type": "gauges_csv", "evry_s": 0.1}]}, "did you mean 'every_s'?"),
+    ({"numerics": {"stages": {"solver": {"type": "bicgstb"}}}}, "did you mean 'bicgstab'?"),
+])
+def test_a_misspelled_key_or_name_gets_the_closest_valid_one(tmp_path, capsys, mps, changes, needle):
+    code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(**changes))])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert needle in msg
+
+
+def test_an_unknown_key_with_no_close_one_gets_no_guess(tmp_path, capsys, mps):
+    code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(run={"zzzz": 1}))])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "run.zzzz" in msg and "did you mean" not in msg and "check its spelling" in msg
+
+
+def test_a_misspelled_sink_parameter_is_one_paragraph_not_a_traceback(tmp_path, capsys, mps):
+    # until the thirtieth session the hint asked the sink for a stage's `kind` and crashed
+    scene = mps.tiny_scene_dict(outputs=[{"type": "snapshots_npz", "compresed": True}])
+    code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", scene)])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "outputs.0.compresed" in msg and "The sink 'snapshots_npz' takes:" in msg and "compressed" in msg
