@@ -25,10 +25,9 @@ def _members(annotation: Any) -> list[Any]:
     return [annotation]
 
 
-def _step(annotations: list[Any], part: str | int) -> list[Any]:
+def _below(annotations: list[Any], part: str | int) -> list[Any]:
     """The annotations one location part below ``annotations``: a list's items for an
-    index, a model's field for its name. A part no member knows is a pydantic tag (the
-    solid's ``type`` in ``scene.solids.0.box``) and leaves them as they are."""
+    index, a model's field for its name; empty where no member knows the part."""
     below: list[Any] = []
     for annotation in annotations:
         origin = typing.get_origin(annotation)
@@ -36,15 +35,45 @@ def _step(annotations: list[Any], part: str | int) -> list[Any]:
             below += [m for arg in typing.get_args(annotation)[:1] for m in _members(arg)]
         elif isinstance(annotation, type) and issubclass(annotation, BaseModel) and part in annotation.model_fields:
             below += _members(annotation.model_fields[part].annotation)
-    return below if below else annotations
+    return below
+
+
+def _tagged(annotations: list[Any], part: str | int) -> list[Any]:
+    """The member of a discriminated union that ``part`` tags, where pydantic put the tag
+    into the location (the solid's ``type`` in ``scene.solids.0.box.min``); empty where
+    ``part`` is no tag."""
+    if not isinstance(part, str):
+        return []
+    models = [a for a in annotations if isinstance(a, type) and issubclass(a, BaseModel)]
+    if len(models) < 2 or _below(annotations, part):
+        return []
+    return [m for m in models
+            if any(typing.get_origin(f.annotation) is typing.Literal and part in typing.get_args(f.annotation)
+                   for f in m.model_fields.values())]
+
+
+def without_tags(model: type[BaseModel], loc: tuple) -> tuple:
+    """``loc`` as the file spells it: ``scene.solids.0.min`` for pydantic's
+    ``scene.solids.0.box.min``."""
+    annotations: list[Any] = [model]
+    kept = []
+    for part in loc:
+        member = _tagged(annotations, part)
+        if member:
+            annotations = member
+            continue
+        kept.append(part)
+        annotations = _below(annotations, part) or annotations
+    return tuple(kept)
 
 
 def keys_at(model: type[BaseModel], loc: tuple) -> list[str]:
     """The keys the section at ``loc`` (a pydantic error location without the key
-    itself) takes, from ``model`` down; empty where the walk finds no model."""
+    itself, tags included or not) takes, from ``model`` down; empty where the walk
+    finds no model."""
     annotations: list[Any] = [model]
     for part in loc:
-        annotations = _step(annotations, part)
+        annotations = _tagged(annotations, part) or _below(annotations, part) or annotations
     names: list[str] = []
     for annotation in annotations:
         if isinstance(annotation, type) and issubclass(annotation, BaseModel):

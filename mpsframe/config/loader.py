@@ -11,7 +11,7 @@ from pydantic import BaseModel, ValidationError
 
 from mpsframe.config.files import read_text
 from mpsframe.config.hydrograph_file import HydrographFileError, read_hydrograph
-from mpsframe.config.key_names import did_you_mean, keys_at
+from mpsframe.config.key_names import did_you_mean, keys_at, without_tags
 from mpsframe.config.models import Config
 
 
@@ -172,7 +172,7 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
     model ``err`` came from, so that an unknown key gets the closest valid one."""
     parts = []
     for e in err.errors()[:5]:
-        loc = prefix + tuple(e["loc"])
+        loc = prefix + (without_tags(model, tuple(e["loc"])) if model else tuple(e["loc"]))
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
             hint = did_you_mean(e["loc"][-1], keys_at(model, tuple(e["loc"])[:-1])) if model else ""

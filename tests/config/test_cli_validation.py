@@ -216,6 +216,16 @@ def test_a_misspelled_key_or_name_gets_the_closest_valid_one(tmp_path, capsys, m
     assert needle in msg
 
 
+def test_an_unknown_key_of_a_solid_from_set_is_blamed_on_the_set(tmp_path, capsys, mps):
+    # pydantic puts the solid's type into the location (scene.solids.0.tank.mx); the
+    # message spells the key as the file and the --set do
+    code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "scene.yaml", mps.tiny_scene_dict()),
+                               "--set", "scene.solids.0.mx=1"])
+    msg = mps.assert_one_paragraph_error(err)
+    assert code == 2
+    assert "scene.solids.0.mx (from --set 'scene.solids.0.mx=1'): unknown key; did you mean 'max'?" in msg
+
+
 def test_an_unknown_key_with_no_close_one_gets_no_guess(tmp_path, capsys, mps):
     code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", mps.tiny_scene_dict(run={"zzzz": 1}))])
     msg = mps.assert_one_paragraph_error(err)

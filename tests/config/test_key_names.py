@@ -2,7 +2,7 @@
 (mpsframe/config/key_names.py): the "did you mean" of an unknown-key error."""
 from __future__ import annotations
 
-from mpsframe.config.key_names import closest, did_you_mean, keys_at
+from mpsframe.config.key_names import closest, did_you_mean, keys_at, without_tags
 from mpsframe.config.models import Config, FluidBox, Run
 
 
@@ -20,6 +20,17 @@ def test_a_discriminated_union_is_walked_through_its_tag():
     # pydantic puts the solid's type into the location: scene.solids.0.tank.<key>
     keys = keys_at(Config, ("scene", "solids", 0, "tank"))
     assert {"min", "max", "type"} <= set(keys)
+
+
+def test_the_tag_is_left_out_of_the_location_the_file_spells():
+    assert without_tags(Config, ("scene", "solids", 0, "tank", "bogus")) == ("scene", "solids", 0, "bogus")
+    assert without_tags(Config, ("scene", "solids", 2, "bed_profile", "points")) == ("scene", "solids", 2, "points")
+    # a key that is no tag stays, even where the walk is at a union
+    assert without_tags(Config, ("scene", "solids", 0, "bogus")) == ("scene", "solids", 0, "bogus")
+    assert without_tags(Config, ("run", "end_tim")) == ("run", "end_tim")
+    # and the tagged member's keys are the ones offered
+    assert "points" in keys_at(Config, ("scene", "solids", 0, "bed_profile"))
+    assert "points" not in keys_at(Config, ("scene", "solids", 0, "tank"))
 
 
 def test_an_optional_section_is_walked_through_none():
