@@ -31,6 +31,7 @@ KOSHIZUKA_OKA = "koshizuka_oka_1996"
 BUILDING = "soares_frazao_zech2007_isolated_building"
 LOBOVSKY = "lobovsky_2014"
 KLEEFSMAN = "kleefsman_2005"
+BUCHNER = "buchner_2002"
 
 _CITATIONS = {
     CADAM: (
@@ -68,6 +69,13 @@ _CITATIONS = {
         "Struct. 48:407-434, doi:10.1016/j.jfluidstructs.2014.03.009 (ETSIN, UPM); front "
         "curve via sanguinariojoe/aquagpusph."
     ),
+    BUCHNER: (
+        "B. Buchner (2002), Green water on ship-type offshore structures, PhD thesis, Delft "
+        "University of Technology (MARIN); the dam break of Z.Q. Zhou, J.O. De Kat and "
+        "B. Buchner (1999), A nonlinear 3-D approach to simulate green water dynamics on deck, "
+        "Proc. 7th Int. Conf. Numer. Ship Hydrodyn., Nantes. Wall pressure P1 digitized; data "
+        "via trixi-framework/TrixiParticles.jl (MIT)."
+    ),
 }
 
 _SHORT = {
@@ -77,6 +85,7 @@ _SHORT = {
     BUILDING: "Soares-Frazão & Zech (2007), measured",
     LOBOVSKY: "Lobovský et al. (2014)",
     KLEEFSMAN: "Kleefsman et al. (2005), measured",
+    BUCHNER: "Buchner (2002), digitized",
 }
 
 # Datasets whose records read exactly 0 before the front although the bed was wet
@@ -88,6 +97,9 @@ _CADAM_BED = {"G4": 0.0, "G10": 0.0, "G13": 0.4, "G20": 0.0}  # local bed elevat
 _CADAM_ALIASES = {"P1": "G4", "P2": "G10", "P3": "G13", "P4": "G20"}  # project SPEC names
 _BUILDING_GAUGES = ("G1", "G2", "G3", "G4", "G5", "G6")
 _VELOCITY_GAUGES = {BUILDING: _BUILDING_GAUGES[:5]}  # datasets with measured plan velocities
+# measured wall pressures: dataset -> probe -> (file; t s and p Pa columns, derived from the
+# source's t sqrt(g/H) and p / (rho g H) with H = 0.6 m, g = 9.81 m/s^2, rho = 1000 kg/m^3)
+_PRESSURES = {BUCHNER: {"P1": ("pressure_P1_digitized.csv", "t_s_derived", "p_Pa_derived")}}
 # measured datasets kept as one table each: gauges_depth.csv (t_s, <gauge>_h_m) and
 # gauge_positions.csv (gauge, x_m, y_m)
 _TABLE_GAUGES = {BUILDING: _BUILDING_GAUGES, KLEEFSMAN: ("H1", "H2", "H3", "H4")}
@@ -134,13 +146,15 @@ def list_datasets() -> list[str]:
 
 def list_references(kind: str = "gauge") -> list[str]:
     """Valid specs of one kind: ``"gauge"`` (t_s, h_m), ``"front"``, ``"height"``,
-    ``"velocity"`` (t_s, plan velocity; the same names as the gauges) or ``"all"``."""
+    ``"velocity"`` (t_s, plan velocity; the same names as the gauges), ``"pressure"``
+    (t_s, p_Pa at a probe) or ``"all"``."""
     gauge = [f"{CADAM}:{g}" for g in _CADAM_GAUGES] + [f"{ds}:{g}" for ds, gs in _TABLE_GAUGES.items() for g in gs]
     front = [f"{ds}:front_{name}" for name, (ds, *_rest) in _FRONTS.items()]
     height = [f"{MARTIN_MOYCE}:height_a2.25in_table"]
     velocity = [f"{ds}:{g}" for ds, gs in _VELOCITY_GAUGES.items() for g in gs]
-    kinds = {"gauge": gauge, "front": front, "height": height, "velocity": velocity,
-             "all": gauge + front + height}
+    pressure = [f"{ds}:{p}" for ds, ps in _PRESSURES.items() for p in ps]
+    kinds = {"gauge": gauge, "front": front, "height": height, "velocity": velocity, "pressure": pressure,
+             "all": gauge + front + height + pressure}
     if kind not in kinds:
         raise ValueError(f"unknown reference kind {kind!r}; valid: {', '.join(kinds)}")
     return kinds[kind]
@@ -232,6 +246,8 @@ def load_reference(spec: str) -> tuple[np.ndarray, np.ndarray]:
         return load_martin_moyce_height()
     if _is_gauge_spec(spec):
         return load_gauge_reference(spec)
+    if spec in list_references("pressure"):
+        return load_pressure_reference(spec)
     raise ValueError(f"unknown reference spec {spec!r}; valid: {', '.join(list_references('all'))}")
 
 
@@ -299,6 +315,17 @@ def load_velocity_reference(spec: str) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"unknown velocity reference {spec!r}; valid: {', '.join(list_references('velocity'))}")
     t, u, v = load_building_velocity(gauge)
     return t, np.column_stack([u, v])
+
+
+def load_pressure_reference(spec: str) -> tuple[np.ndarray, np.ndarray]:
+    """Measured pressure at a probe, ``'<dataset>:<probe>'``: ``(t_s, p_Pa)``, stable-sorted
+    by time; t = 0 is the release."""
+    dataset, _, probe = str(spec).partition(":")
+    if probe not in _PRESSURES.get(dataset, {}):
+        raise ValueError(f"unknown pressure reference {spec!r}; valid: {', '.join(list_references('pressure'))}")
+    fname, tcol, pcol = _PRESSURES[dataset][probe]
+    cols = _read_csv(DATA_DIR / dataset / fname)
+    return _sorted_finite(cols[tcol], cols[pcol])
 
 
 def load_building_gauge_positions() -> dict[str, tuple[float, float]]:

@@ -112,6 +112,19 @@ def test_kleefsman_records_positions_and_arrival_order():
     assert "10.1016/j.jcp.2004.12.007" in ref.citation(ref.KLEEFSMAN)
 
 
+def test_buchner_wall_pressure_in_si_units():
+    # the source's t sqrt(g/H) and p / (rho g H), H = 0.6 m (folder README): the pressure
+    # rises at t sqrt(g/H) = 2.47-2.49 and peaks at 0.687 rho g H at 2.774
+    t, p = ref.load_pressure_reference(f"{ref.BUCHNER}:P1")
+    assert len(t) == 98
+    k = int(np.argmax(p[t < 0.875]))
+    assert t[k] * np.sqrt(9.81 / 0.6) == pytest.approx(2.77411, abs=1e-4)
+    assert p[k] / (1000.0 * 9.81 * 0.6) == pytest.approx(0.68698, abs=1e-4)
+    assert ref.list_references("pressure") == [f"{ref.BUCHNER}:P1"]
+    with pytest.raises(ValueError, match=f"{ref.BUCHNER}:P1"):
+        ref.load_pressure_reference(f"{ref.BUCHNER}:P9")
+
+
 def test_unknown_specs_name_the_valid_ones():
     with pytest.raises(ValueError, match=f"{CADAM}:G4"):
         ref.load_gauge_reference(f"{CADAM}:G7")

@@ -183,10 +183,17 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
             lines.append(f"  {s.name:<12} " + (f"x = {s.position[0]:g} m, positive along +x" if sc.dimension == 2
                                                  else f"from {_point(s.start)} to {_point(s.end)} m, positive along "
                                                  f"{_point(np.round(n, 3) + 0.0)}"))
+    if sc.probes:
+        lines.append(f"probes     radius {sc.probe_radius:g} l0 = {sc.probe_radius * l0:.4g} m; the fluid's pressure carried "
+                     "hydrostatically to the point, Pa")
+        for p in sc.probes:
+            ref = f", reference {p.reference}" if p.reference else ""
+            lines.append(f"  {p.name:<12} at {_point(p.position)} m{ref}")
     lines.append("outputs")
     gi = cfg.run.gauge_interval
     for implied in implied_sinks(cfg, res.sinks):
-        why = {"gauges_csv": "gauges", "discharge_csv": "sections", "inflow_csv": "inflows"}[implied.name]
+        why = {"gauges_csv": "gauges", "discharge_csv": "sections", "pressures_csv": "probes",
+               "inflow_csv": "inflows"}[implied.name]
         lines.append(f"  {implied.name} (added because the scene has {why})  every {gi:g} s of simulated time")
     for s in res.sinks:
         lines.append(f"  {s.name:<14} {schedule_text(s.params, gi)}; {_fmt_params(s.params)}   [{SINKS.origin_of(s.name)}]")

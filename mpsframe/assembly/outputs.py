@@ -17,12 +17,13 @@ from mpsframe.sinks.base import (GAUGE_FIELDS, MEASURED_FIELDS, SURFACE_LAYER_L0
 from mpsframe.sinks.discharge_csv import DischargeCsv, DischargeCsvParams
 from mpsframe.sinks.gauges_csv import GaugesCsv, GaugesCsvParams
 from mpsframe.sinks.inflow_csv import InflowCsv, InflowCsvParams
+from mpsframe.sinks.pressures_csv import PressuresCsv, PressuresCsvParams
 
 
 def implied_sinks(cfg, sinks) -> list:
     """The CSV sinks a run adds on its own, every ``run.gauge_interval``: ``gauges_csv``
-    when the scene has gauges, ``discharge_csv`` when it has sections, ``inflow_csv`` when
-    it has inflows, unless ``outputs`` lists one."""
+    when the scene has gauges, ``discharge_csv`` when it has sections, ``pressures_csv``
+    when it has probes, ``inflow_csv`` when it has inflows, unless ``outputs`` lists one."""
     names = {s.name for s in sinks}
     every = cfg.run.gauge_interval
     out = []
@@ -30,6 +31,8 @@ def implied_sinks(cfg, sinks) -> list:
         out.append(GaugesCsv(GaugesCsvParams(every_s=every)))
     if cfg.scene.sections and DischargeCsv.name not in names:
         out.append(DischargeCsv(DischargeCsvParams(every_s=every)))
+    if cfg.scene.probes and PressuresCsv.name not in names:
+        out.append(PressuresCsv(PressuresCsvParams(every_s=every)))
     if cfg.scene.inflows and InflowCsv.name not in names:
         out.append(InflowCsv(InflowCsvParams(every_s=every)))
     return out
@@ -55,6 +58,8 @@ class Outputs:
         self.depths = np.zeros(len(g))
         self.sections = SectionGeometry(cfg.scene)
         self.section_half_width = cfg.scene.section_window * cfg.numerics.l0
+        self.probe_points = np.array([p.position for p in cfg.scene.probes], dtype=np.float64).reshape(len(cfg.scene.probes), d)
+        self.probe_radius = cfg.scene.probe_radius * cfg.numerics.l0
 
     def wants_gauge_velocity(self) -> bool:
         """Whether some sink writes a gauge velocity (and so may put the measured one beside it)."""
@@ -97,6 +102,8 @@ class Outputs:
         arrays.update(self._gauge_fields(need & GAUGE_FIELDS))
         if "discharges" in need:
             arrays["discharges"] = self._discharges()
+        if "pressures" in need:
+            arrays["pressures"] = self._pressures()
         if "inflows" in need:
             arrays["inflows"] = inflow_record(sim)
         frozen = freeze(arrays)
@@ -132,6 +139,15 @@ class Outputs:
         out = np.empty(len(sec.origin))
         measure_discharges(st["x"], st["v"], st["type"], sec.origin, sec.normal, sec.length,
                            self.section_half_width, self.sim.ctx.l0, out)
+        return out
+
+    def _pressures(self) -> np.ndarray:
+        """Pressure at each probe now (Pa), mpsframe/core/probes.py."""
+        from mpsframe.core.probes import measure_pressures
+
+        st, ctx = self.sim.state, self.sim.ctx
+        out = np.empty(len(self.probe_points))
+        measure_pressures(st["x"], st["p"], st["type"], self.probe_points, self.probe_radius, ctx.rho, ctx.gravity, out)
         return out
 
     def close(self, summary: dict) -> list[str]:

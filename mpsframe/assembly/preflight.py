@@ -9,13 +9,22 @@ from mpsframe.config import ConfigError
 
 
 def load_gauge_references(res: Resolved) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Measured series named by ``scene.gauges[*].reference``; ConfigError if it, or a
-    ``velocity_reference``, is unknown."""
+    """Measured series named by ``scene.gauges[*].reference``; ConfigError if it, a
+    ``velocity_reference`` or a probe's ``reference`` is unknown."""
     from mpsframe.references import load_gauge_reference
 
     refs = _load_references(res, "reference", load_gauge_reference)
     load_velocity_references(res)  # read by the report; refused here, before the run
+    load_pressure_references(res)  # the same
     return refs
+
+
+def load_pressure_references(res: Resolved) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Measured pressures named by ``scene.probes[*].reference``: ``(t_s, p_Pa)`` per probe;
+    ConfigError if one is unknown."""
+    from mpsframe.references import load_pressure_reference
+
+    return _load_references(res, "reference", load_pressure_reference, sites="probes")
 
 
 def load_velocity_references(res: Resolved) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -26,17 +35,17 @@ def load_velocity_references(res: Resolved) -> dict[str, tuple[np.ndarray, np.nd
     return _load_references(res, "velocity_reference", load_velocity_reference)
 
 
-def _load_references(res: Resolved, key: str, load) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """``load(spec)`` of each gauge's ``key`` that is set, by gauge name; a spec it refuses
-    is a ConfigError naming ``scene.gauges.K.<key>``."""
+def _load_references(res: Resolved, key: str, load, sites: str = "gauges") -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``load(spec)`` of each gauge's (or probe's) ``key`` that is set, by name; a spec it
+    refuses is a ConfigError naming ``scene.<sites>.K.<key>``."""
     refs = {}
-    for k, g in enumerate(res.config.scene.gauges):
+    for k, g in enumerate(getattr(res.config.scene, sites)):
         spec = getattr(g, key)
         if spec:
             try:
                 refs[g.name] = load(spec)
             except (ValueError, OSError, KeyError) as exc:
-                raise ConfigError(f"invalid config: scene.gauges.{k}.{key}: {exc}.") from None
+                raise ConfigError(f"invalid config: scene.{sites}.{k}.{key}: {exc}.") from None
     return refs
 
 

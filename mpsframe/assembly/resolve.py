@@ -19,7 +19,7 @@ from mpsframe.config.loader import LineMap, explain_validation_error, format_loc
 from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.registry import RegistryError, load_plugin_file
-from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, SECTION_FIELDS, Sink
+from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.base import Stage
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
@@ -122,6 +122,7 @@ def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMa
         wanted = sink.fields_wanted()
         for fields, sites, key in ((GAUGE_FIELDS, cfg.scene.gauges, "gauges"),
                                    (SECTION_FIELDS, cfg.scene.sections, "sections"),
+                                   (PROBE_FIELDS, cfg.scene.probes, "probes"),
                                    (INFLOW_FIELDS, cfg.scene.inflows, "inflows")):
             if wanted and wanted <= fields and not sites:
                 raise ConfigError(
@@ -133,6 +134,11 @@ def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMa
             raise ConfigError(
                 f"invalid config: {format_location(('outputs', k, 'discharge'), lines, source)}: the scene has no "
                 "sections to measure a discharge through; add scene.sections or remove discharge."
+            )
+        if getattr(sink.params, "pressures", False) and not cfg.scene.probes:
+            raise ConfigError(
+                f"invalid config: {format_location(('outputs', k, 'pressures'), lines, source)}: the scene has no "
+                "probes to record a pressure at; add scene.probes or remove pressures."
             )
         if getattr(sink.params, "inflows", False) and not cfg.scene.inflows:
             raise ConfigError(

@@ -135,6 +135,7 @@ def run_simulation(
             config=res.as_dict(), gauge_references=gauge_references,
             gauge_velocity_references=load_velocity_references(res) if outputs.wants_gauge_velocity() else {},
             section_names=tuple(s.name for s in cfg.scene.sections),
+            probe_names=tuple(p.name for p in cfg.scene.probes),
             inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
         ))

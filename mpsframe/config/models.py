@@ -253,6 +253,15 @@ class Gauge(Strict):
     bed: float | None = Field(None, description="local bed elevation, m (for reports)")
 
 
+class Probe(Strict):
+    """Pressure probe at a point (m): [x, y] in 2D, [x, y, z] in 3D; a wall's pressure
+    sensor stands on the wall's face (mpsframe/core/probes.py)."""
+
+    name: str = Field(min_length=1)
+    position: Vector
+    reference: str | None = Field(None, description="measured pressure series, 'dataset:series' (mpsframe report)")
+
+
 class Section(Strict):
     """Cross-section whose discharge is measured (m): in 2D the vertical line at plan
     ``position`` [x]; in 3D the vertical plane over the plan segment ``start`` -> ``end``
@@ -285,6 +294,8 @@ class Scene(Strict):
     gauge_window: float = Field(2.0, gt=0, description="half-width of the gauge window, in l0")
     sections: list[Section] = Field(default_factory=list, description="cross-sections for the discharge")
     section_window: float = Field(2.0, gt=0, description="half-width of a section's window across it, in l0")
+    probes: list[Probe] = Field(default_factory=list, description="points where the pressure is recorded")
+    probe_radius: float = Field(2.0, gt=0, description="radius of a probe's window, in l0")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -317,6 +328,7 @@ class Scene(Strict):
                         f"({'xyz'[c]} must be within [{lo}, {hi}])"
                     )
         self._check_sections()
+        self._check_probes()
         self._check_inflows()
         if not self.fluid and not self.inflows:
             raise ValueError("the scene has no fluid: give at least one fluid block or an inflow")
@@ -344,6 +356,19 @@ class Scene(Strict):
                 if a < lo[k] or b > hi[k]:
                     raise ValueError(f"inflow '{f.name}': its face [{a}, {b}] along {axis_names[k]} leaves the domain "
                                      f"[{lo[k]}, {hi[k]}]")
+
+    def _check_probes(self) -> None:
+        d = self.dimension
+        names = [p.name for p in self.probes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"probe names must be unique, got {names}")
+        for p in self.probes:
+            if len(p.position) != d:
+                raise ValueError(f"probe '{p.name}' position has {len(p.position)} coordinates; a {d}D scene needs {d}")
+            for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, p.position)):
+                if not lo <= v <= hi:
+                    raise ValueError(f"probe '{p.name}' at {p.position} lies outside the domain "
+                                     f"({'xyz'[c]} must be within [{lo}, {hi}])")
 
     def _check_sections(self) -> None:
         d = self.dimension

@@ -16,6 +16,7 @@ from mpsframe.report.document import ReportDocument, ReportResult
 from mpsframe.report.front_section import body_front_markdown, front_section
 from mpsframe.report.gauge_section import arrival_thresholds_markdown, clock_markdown, gauge_section
 from mpsframe.report.metrics import metrics_markdown
+from mpsframe.report.pressure_section import pressure_markdown, pressure_section
 from mpsframe.report.rundir import open_run_dir
 from mpsframe.report.snapshot_section import (centreline_section, estimate_l0, free_surface_section,
                                               speed_map_section)
@@ -39,6 +40,7 @@ def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
     gauge_section(rep)
     velocity_section(rep)
     discharge_section(rep)
+    pressure_section(rep)
     if run.snapshots and run.dimension == 2:
         free_surface_section(rep)
     elif run.snapshots:
@@ -78,6 +80,7 @@ def write_markdown(rep: ReportDocument) -> None:
         lines += clock_markdown(rep)
     lines += velocity_markdown(rep)
     lines += discharge_markdown(rep)
+    lines += pressure_markdown(rep)
     if rep.shallow_water is not None:
         label, rows = rep.shallow_water
         lines += ["## Shallow-water reference", "",

@@ -31,6 +31,8 @@ class ReportResult:
     velocity: list = field(default_factory=list)
     # DischargeMetrics per section and discharge_csv output, when the run has sections
     discharge: list = field(default_factory=list)
+    # PressureMetrics per probe and pressures_csv output, when the run has probes
+    pressure: list = field(default_factory=list)
 
 
 class ReportDocument:
@@ -46,6 +48,7 @@ class ReportDocument:
         self.wall_height: front.CurveComparison | None = None
         self.velocity: list = []  # (layer, VelocityMetrics) of the gauge-velocity section
         self.discharge: list = []  # DischargeMetrics of the discharge section
+        self.pressure: list = []  # PressureMetrics of the pressure section
         # (label, t, {section: Q}) of the shallow-water reference, when it was run
         self.shallow_water_discharge: tuple | None = None
         # (label, t, {gauge: (n, D-1) m/s}) of the shallow-water reference, when it was run

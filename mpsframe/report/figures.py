@@ -260,6 +260,31 @@ def plot_discharges(path: Path, series: list[tuple[str, str, np.ndarray, np.ndar
     fig.savefig(path, dpi=dpi)
 
 
+def plot_pressures(path: Path, panels: list, title: str, citations: list[str], end_time: float | None,
+                   dpi: int = 120) -> None:
+    """One panel per probe: the simulated pressure p(t) (Pa), and the measured one where
+    given; ``panels`` holds (label, t, p, measured (t, p) or None, measured label or None)."""
+    n = len(panels)
+    fig = _new(10, 2.4 * n + 1.0)
+    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    for ax, (label, t, p, measured, measured_label) in zip(axes, panels):
+        ok = np.isfinite(p)
+        ax.plot(t[ok], p[ok], lw=0.9, label=f"{label}, simulated")
+        if measured is not None:
+            ax.plot(measured[0], measured[1], "k.", ms=3, label=measured_label or "measured")
+        ax.axhline(0.0, color="0.6", lw=0.6)
+        ax.set_ylabel("p (Pa)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[-1].set_xlabel("t (s)")
+    if end_time:
+        axes[-1].set_xlim(0.0, end_time)
+    axes[0].set_title(title, fontsize=10)
+    bottom = _footer(fig, citations) if citations else 0.0
+    fig.tight_layout(rect=(0, bottom, 1, 1))
+    fig.savefig(path, dpi=dpi)
+
+
 def cumulative_volume(t: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The running trapezoid integral of q over t (the volume passed since the first sample)."""
     if len(t) < 2:

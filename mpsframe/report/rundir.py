@@ -22,6 +22,7 @@ from mpsframe.config import ConfigError, apply_overrides
 from mpsframe.config.report import ReportConfig
 from mpsframe.sinks.discharge_csv import discharge_columns
 from mpsframe.sinks.gauge_velocity_csv import velocity_columns
+from mpsframe.sinks.pressures_csv import pressure_columns
 
 FLUID, WALL, DUMMY = 0, 1, 2  # particle type codes in snapshots
 
@@ -70,6 +71,15 @@ class DischargeFile:
 
 
 @dataclass
+class PressureFile:
+    """One ``pressures_csv`` output of a run, read back."""
+
+    file: str
+    t: np.ndarray
+    p: dict[str, np.ndarray]  # probe -> pressure, Pa
+
+
+@dataclass
 class RunDir:
     """A loaded run directory (config, gauges, snapshot index, status); snapshots load lazily."""
 
@@ -91,6 +101,9 @@ class RunDir:
     #: each discharge_csv output of the run that wrote a file (the one a scene with
     #: sections gets on its own included)
     discharges: list[DischargeFile] = field(default_factory=list)
+    #: each pressures_csv output of the run that wrote a file (the one a scene with probes
+    #: gets on its own included)
+    pressures: list[PressureFile] = field(default_factory=list)
 
     def load_snapshot(self, entry: SnapshotEntry) -> dict[str, np.ndarray]:
         """Arrays of one snapshot (x, v, type, surface, t...)."""
@@ -145,6 +158,7 @@ def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
         gauge_t=gauge_t, gauge_h=gauge_h, snapshots=snaps, status=status, notes=notes,
         velocities=_read_velocities(p, config, int(dim), notes),
         discharges=_read_discharges(p, config, int(dim), notes),
+        pressures=_read_pressures(p, config, notes),
     )
 
 
@@ -178,6 +192,16 @@ def _read_discharges(path: Path, config: dict[str, Any], dim: int, notes: list[s
     return [DischargeFile(file=name, t=t, q={s: cols[c] for s, c in zip(sections, columns) if c in cols})
             for _, name, t, cols in _series_outputs(path, config, "discharge_csv", "discharge.csv", "discharge",
                                                     notes, implied=bool(sections))]
+
+
+def _read_pressures(path: Path, config: dict[str, Any], notes: list[str]) -> list[PressureFile]:
+    """The files of the run's ``pressures_csv`` outputs (sinks/pressures_csv.py); a scene
+    with probes and no such output wrote ``pressures.csv`` on its own."""
+    probes = _scene_names(config, "probes")
+    columns = pressure_columns(probes)
+    return [PressureFile(file=name, t=t, p={s: cols[c] for s, c in zip(probes, columns) if c in cols})
+            for _, name, t, cols in _series_outputs(path, config, "pressures_csv", "pressures.csv", "pressure",
+                                                    notes, implied=bool(probes))]
 
 
 def _read_velocities(path: Path, config: dict[str, Any], dim: int, notes: list[str]) -> list[GaugeVelocityFile]:

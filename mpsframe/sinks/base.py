@@ -20,6 +20,8 @@ name        shape        unit   meaning
 ``gauge_surface_velocity``  (G, D-1) f8  m/s  the same over the top SURFACE_LAYER_L0 l0
 ``discharges``  (S,) f8  m^(D-1)·m/s  volume flux through each cross-section (m²/s per
             unit width in 2D, m³/s in 3D; mpsframe/core/sections.py)
+``pressures``  (P,) f8  Pa  pressure at each probe point (scene.probes;
+            mpsframe/core/probes.py), 0 where no fluid is within its radius
 ``inflows``  (I, 3) f8  -  per inflow (scene.inflows): the discharge it feeds now
             (m²/s per unit width in 2D, m³/s in 3D), the volume that has entered
             through its face since the run's start (m² per unit width in 2D, m³ in 3D),
@@ -47,12 +49,13 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from mpsframe.atomic_files import write_text_atomic
 
 FIELD_NAMES = ("x", "v", "p", "n", "type", "surface", "gauges", "gauge_velocity", "gauge_surface_velocity",
-               "discharges", "inflows")
+               "discharges", "pressures", "inflows")
 GAUGE_FIELDS = frozenset({"gauges", "gauge_velocity", "gauge_surface_velocity"})
 SECTION_FIELDS = frozenset({"discharges"})
+PROBE_FIELDS = frozenset({"pressures"})
 INFLOW_FIELDS = frozenset({"inflows"})
 #: the fields measured at frame time (not copies of the state): from the particles, and the inflows' record
-MEASURED_FIELDS = GAUGE_FIELDS | SECTION_FIELDS | INFLOW_FIELDS
+MEASURED_FIELDS = GAUGE_FIELDS | SECTION_FIELDS | PROBE_FIELDS | INFLOW_FIELDS
 #: names of the ``inflows`` field's two columns: the discharge fed now, the volume entered so far
 INFLOW_COLUMNS = ("discharge", "volume", "depth")
 #: thickness of the top layer a surface velocity averages over, in l0 (as the report's speed map)
@@ -82,7 +85,7 @@ class RunInfo:
     """What a sink learns once, at ``open``.
 
     ``gauge_names`` label the ``gauges`` field, ``section_names`` the ``discharges``
-    field, ``inflow_names`` the rows of ``inflows``; ``gauge_positions`` are plan positions
+    field, ``probe_names`` the ``pressures`` field, ``inflow_names`` the rows of ``inflows``; ``gauge_positions`` are plan positions
     (m, D-1 values each); ``gauge_references`` maps a gauge name to a measured
     ``(t_s, h_m)`` series when the scene names one, ``gauge_velocity_references`` a
     measured ``(t_s, uv)`` plan velocity (uv (n, 2), m/s); ``config`` is the resolved config
@@ -99,6 +102,7 @@ class RunInfo:
     gauge_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     gauge_velocity_references: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     section_names: tuple[str, ...] = ()
+    probe_names: tuple[str, ...] = ()
     inflow_names: tuple[str, ...] = ()
     end_time: float = math.inf
     #: simulated time (s) a resumed run continues from; None for a fresh run

@@ -65,6 +65,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
                                                                         ("discharges", "discharge"),
+                                                                        ("pressures", "pressure"),
                                                                         ("inflows", "inflow")) if counts[k])
     print(f"wrote {out}: {counts['clouds']} clouds, {counts['gauges']} gauge samples{extra}")
     return 0

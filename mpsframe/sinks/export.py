@@ -5,7 +5,8 @@ the ``rerun`` sink's :class:`~mpsframe.sinks.rerun_sink.RerunWriter`, so the .rr
 the same entities as a live ``rerun`` sink: one ``particles`` row per PointCloud2
 message (stamp = simulated time), ``gauges/<name>`` per gauge message,
 ``gauge_velocity/<name>/<u|v>`` (or ``gauge_surface_velocity/...``) per gauge velocity
-message, ``sections/<name>`` per discharge message and ``inflows/<name>/<discharge|volume|depth>``
+message, ``sections/<name>`` per discharge message, ``probes/<name>`` per pressure message and
+``inflows/<name>/<discharge|volume|depth>``
 per inflow message (each at the time of the
 ``/clock`` message before it, else its log time), and the measured series and config
 from the ``mpsframe.run`` / ``mpsframe.config`` metadata.
@@ -31,7 +32,7 @@ def _columns(cloud: dict[str, np.ndarray], names: tuple[str, ...], dim: int) -> 
 def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id: str = "mpsframe",
                recording_id: str | None = None) -> dict[str, int]:
     """Write ``out`` from ``path``; returns ``{"clouds": .., "gauges": .., "gauge_velocity": .., "discharges": ..,
-    "inflows": .., "skipped": ..}``."""
+    "pressures": .., "inflows": .., "skipped": ..}``."""
     path = mcap_sink.check_recording(path)
     mcap_sink.require_mcap()
     require_rerun()
@@ -41,10 +42,12 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
     gauge_names = tuple(json.loads(run.get("gauge_names", "[]")))
     writer = RerunWriter(Path(out), application_id=application_id, recording_id=recording_id or path.stem,
                          dim=dim, gauge_names=gauge_names, color_by=color_by)
-    counts = {"clouds": 0, "gauges": 0, "gauge_velocity": 0, "discharges": 0, "inflows": 0, "skipped": 0}
+    counts = {"clouds": 0, "gauges": 0, "gauge_velocity": 0, "discharges": 0, "pressures": 0, "inflows": 0,
+              "skipped": 0}
     topics = json.loads(run.get("topics", "{}"))
     velocity_topics = {topic: field for field, topic in topics.items() if field in VELOCITY_LAYER_FIELDS.values()}
     discharge_topic = topics.get("discharges")
+    pressure_topic = topics.get("pressures")
     inflow_topic = topics.get("inflows")
     try:
         if "mpsframe.config" in meta:
@@ -81,6 +84,9 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
                 elif channel.topic == discharge_topic:
                     writer.log_discharges(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
                     counts["discharges"] += 1
+                elif channel.topic == pressure_topic:
+                    writer.log_pressures(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
+                    counts["pressures"] += 1
                 elif channel.topic == inflow_topic:
                     names, columns, rows = rm.decode_table(dec)
                     writer.log_inflows(t, None, rows, names, columns)

@@ -1,7 +1,7 @@
 """``mcap`` sink: the ROS 2 topics of the ``ros2`` sink, recorded to ``<run_dir>/run.mcap``.
 
 The same topics as the ``ros2`` sink with the same parameters, gauge velocities
-(``gauge_velocity``), discharges (``discharge``) and inflows (``inflows``) included.
+(``gauge_velocity``), discharges (``discharge``), pressures (``pressures``) and inflows (``inflows``) included.
 
 Profile ``ros2``, schema encoding ``ros2msg``, message encoding ``cdr`` (the layout of
 rosbag2's MCAP plugin, which Foxglove reads), written with ``mcap_ros2`` from the
@@ -139,6 +139,7 @@ class McapSink(Sink):
             "gauge_names": to_json(list(run.gauge_names)),
             "gauge_positions": to_json([list(g) for g in run.gauge_positions]),
             "section_names": to_json(list(run.section_names)),
+            "probe_names": to_json(list(run.probe_names)),
             "inflow_names": to_json(list(run.inflow_names)),
             "gauge_references": to_json(refs),
             "gauge_velocity_references": to_json(velocity_refs),

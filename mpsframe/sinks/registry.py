@@ -18,6 +18,7 @@ BUILTIN_SINK_MODULES = (
     "mpsframe.sinks.gauges_csv",
     "mpsframe.sinks.gauge_velocity_csv",
     "mpsframe.sinks.discharge_csv",
+    "mpsframe.sinks.pressures_csv",
     "mpsframe.sinks.inflow_csv",
     "mpsframe.sinks.snapshots_npz",
     "mpsframe.sinks.ros2",

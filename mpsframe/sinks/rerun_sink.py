@@ -8,7 +8,8 @@ names measured data for a gauge, ``gauges/<name>/measured`` (sent once with
 ``gauge_velocity/<name>/<u|v>`` (depth-averaged) or ``gauge_surface_velocity/<name>/<u|v>``
 (Scalars, m/s; no value where the gauge is dry), and measured velocities, where the scene
 names them, under ``gauge_velocity_measured/<name>/<u|v>``; with ``discharge: true``,
-``sections/<name>`` (Scalars, m²/s per unit width in 2D, m³/s in 3D); with ``inflows:
+``sections/<name>`` (Scalars, m²/s per unit width in 2D, m³/s in 3D); with ``pressures:
+true``, ``probes/<name>`` (Scalars, Pa); with ``inflows:
 true``, ``inflows/<name>/discharge`` (Scalars, m²/s, m³/s), ``inflows/<name>/volume``
 (the volume entered, m², m³) and ``inflows/<name>/depth`` (the depth it enters through,
 m).  ``run/config`` and
@@ -127,6 +128,12 @@ class RerunWriter:
         for s, q in zip(names, np.asarray(values, float)):
             self.rec.log(f"sections/{entity_part(s)}", self.rr.Scalars(float(q)))
 
+    def log_pressures(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
+        """The pressure at each probe (Pa)."""
+        self._time(t, step)
+        for s, p in zip(names, np.asarray(values, float)):
+            self.rec.log(f"probes/{entity_part(s)}", self.rr.Scalars(float(p)))
+
     def log_inflows(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str],
                     columns: Sequence[str] = INFLOW_COLUMNS) -> None:
         """Each inflow's (discharge now, volume entered, depth entered through) row: m²/s,
@@ -241,6 +248,7 @@ class RerunSink(Sink):
             self._w.log_velocity_references(run.gauge_velocity_references)
         self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
         self._section_names = tuple(run.section_names)
+        self._probe_names = tuple(run.probe_names)
         self._inflow_names = tuple(run.inflow_names)
 
     def write(self, frame: Frame) -> None:
@@ -252,6 +260,8 @@ class RerunSink(Sink):
                 self._w.log_gauge_velocity(frame.t, frame.step, name, f[name])
         if "discharges" in self.measured_fields and "discharges" in f:
             self._w.log_discharges(frame.t, frame.step, f["discharges"], self._section_names)
+        if "pressures" in self.measured_fields and "pressures" in f:
+            self._w.log_pressures(frame.t, frame.step, f["pressures"], self._probe_names)
         if "inflows" in self.measured_fields and "inflows" in f:
             self._w.log_inflows(frame.t, frame.step, f["inflows"], self._inflow_names)
         if "x" in f and self._cloud_due.due(frame.t):

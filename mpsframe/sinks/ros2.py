@@ -6,6 +6,7 @@ every ``cloud_every_s`` of simulated time), ``/clock`` (every frame); for each l
 named in ``gauge_velocity``, ``<prefix>/gauge_velocity`` or
 ``<prefix>/gauge_surface_velocity`` (Float32MultiArray, (gauge, component), every
 frame); with ``discharge: true``, ``<prefix>/discharges`` (one value per section, every
+frame); with ``pressures: true``, ``<prefix>/pressures`` (one value per probe, Pa, every
 frame); with ``inflows: true``, ``<prefix>/inflows`` ((inflow, discharge/volume/depth), every
 frame).  All stamps are the simulated time.
 

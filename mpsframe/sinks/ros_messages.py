@@ -25,6 +25,9 @@ One layout, built once here and used by the ``ros2`` sink (rclpy messages), the
 - ``std_msgs/msg/Float32MultiArray`` discharges (only with ``discharge: true``): one
   volume flux per cross-section (m²/s per unit width in 2D, m³/s in 3D), labelled like
   the gauges with the section names; topic ``<prefix>/discharges``;
+- ``std_msgs/msg/Float32MultiArray`` pressures (only with ``pressures: true``): the
+  pressure at each probe (Pa, scene.probes), labelled with the probe names; topic
+  ``<prefix>/pressures``;
 - ``std_msgs/msg/Float32MultiArray`` inflows (only with ``inflows: true``): the (I, 3)
   row-major array of each inflow's discharge now (m²/s per unit width in 2D, m³/s in
   3D), the volume entered through its face since the run's start (m², m³) and the
@@ -101,6 +104,7 @@ class TopicQos(BaseModel):
     gauges: QosParams = QosParams(depth=10)
     gauge_velocity: QosParams = QosParams(depth=10)
     discharges: QosParams = QosParams(depth=10)
+    pressures: QosParams = QosParams(depth=10)
     inflows: QosParams = QosParams(depth=10)
     clock: QosParams = QosParams(depth=10)
 
@@ -130,6 +134,7 @@ class SeriesCloudParams(CloudParams):
     )
 
     discharge: bool = Field(False, description="also the discharge through scene.sections (m^2/s in 2D, m^3/s in 3D)")
+    pressures: bool = Field(False, description="also the pressure at scene.probes (Pa)")
     inflows: bool = Field(False, description="also each of scene.inflows' discharge (m^2/s in 2D, m^3/s in 3D), "
                                              "the volume entered through it (m^2, m^3) and the depth it enters "
                                              "through (m)")
@@ -140,8 +145,9 @@ class SeriesCloudParams(CloudParams):
 
     def measured_fields(self) -> list[str]:
         """The measured frame fields (sinks/base.py) this sink writes besides the depths:
-        its gauge velocities, then ``discharges`` and ``inflows`` when asked for."""
-        return self.velocity_fields() + (["discharges"] if self.discharge else []) + (["inflows"] if self.inflows else [])
+        its gauge velocities, then ``discharges``, ``pressures`` and ``inflows`` when asked for."""
+        return (self.velocity_fields() + (["discharges"] if self.discharge else [])
+                + (["pressures"] if self.pressures else []) + (["inflows"] if self.inflows else []))
 
 
 class TopicParams(SeriesCloudParams):
@@ -155,7 +161,7 @@ class TopicParams(SeriesCloudParams):
 
 def topic_names(params: TopicParams) -> dict[str, str]:
     """``{"gauges": ..., "particles": ..., "clock": ...}`` for a prefix, plus a topic
-    named after each measured field asked for (gauge velocities, discharges, inflows)."""
+    named after each measured field asked for (gauge velocities, discharges, pressures, inflows)."""
     prefix = "/" + params.topic_prefix.strip("/")
     prefix = "" if prefix == "/" else prefix
     names = {"gauges": f"{prefix}/gauges", "particles": f"{prefix}/particles", "clock": "/clock"}
@@ -297,10 +303,12 @@ def measured_dict(field: str, values: np.ndarray, run: RunInfo) -> dict[str, Any
 
 def measured_layout(field: str, run: RunInfo) -> list[dict]:
     """The ``layout.dim`` entries (as dicts) of a measured field's messages: a gauge
-    velocity (gauge, component), the discharges (one per section) or the inflows
-    (inflow, discharge/volume)."""
+    velocity (gauge, component), the discharges (one per section), the pressures (one
+    per probe) or the inflows (inflow, discharge/volume)."""
     if field == "discharges":
         return names_layout(run.section_names)
+    if field == "pressures":
+        return names_layout(run.probe_names)
     if field == "inflows":
         return table_layout(run.inflow_names, INFLOW_COLUMNS)
     return velocity_layout(run.gauge_names, run.dim - 1)

@@ -104,3 +104,16 @@ def test_building3d_outlet_is_open():
     across = walls & (x[:, 0] > x_out - 0.3) & (x[:, 0] < x_out + 0.3) & (x[:, 2] > 0.05) & (np.abs(x[:, 1]) < 1.0)
     assert not across.any(), x[across][:5]
     assert cfg.scene.domain.remove_outside
+
+
+def test_buchner2d_counts_and_its_probe_on_the_wall_face():
+    cfg = resolve_file(CONFIGS / "buchner2d.yaml").config
+    l0 = cfg.numerics.l0
+    particles = build_particles(cfg.scene, l0, cfg.numerics.wall_layers, cfg.numerics.dummy_layers)
+    # the 1.2 m x 0.6 m column is 120 x 60 lattice spacings: exactly its volume
+    assert particles.counts()["fluid"] == 120 * 60
+    assert particles.counts()["fluid"] * l0**2 == pytest.approx(1.2 * 0.6, rel=1e-12)
+    # the right wall's first layer is centred half a spacing behind the probe's face
+    x, kind = particles.x, particles.type
+    right_wall = x[(kind == 1) & (x[:, 0] > 3.0) & (np.abs(x[:, 1] - 0.16) < l0)]
+    assert right_wall[:, 0].min() == pytest.approx(cfg.scene.probes[0].position[0] + 0.5 * l0, abs=1e-9)

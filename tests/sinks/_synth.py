@@ -12,6 +12,7 @@ DT = 0.01  # simulated time between frames, s
 GAUGES = ("G4", "G10", "G13")
 SECTIONS = ("gate", "outlet")
 INFLOWS = ("river", "tributary")
+PROBES = ("P1", "P2", "P3")
 
 
 def fields(i: int, n: int, dim: int, n_gauges: int = len(GAUGES)) -> dict[str, np.ndarray]:
@@ -28,6 +29,7 @@ def fields(i: int, n: int, dim: int, n_gauges: int = len(GAUGES)) -> dict[str, n
         "gauge_velocity": velocity(i, n_gauges, dim, 1.0),
         "gauge_surface_velocity": velocity(i, n_gauges, dim, 1.5),
         "discharges": np.array([0.2 + 0.01 * i, -0.05 * i]),
+        "pressures": np.array([1500.0 + 100.0 * i, 0.0, 25.5 * i]),
         # (discharge, volume, depth) per inflow
         "inflows": np.array([[0.3 + 0.01 * i, 0.003 * i, 0.2], [0.1, 0.001 * i, 0.04 + 0.02 * (i % 2)]]),
     }
@@ -54,7 +56,7 @@ def run_info(run_dir: Path, dim: int, n: int, gauges=GAUGES, refs=None, velocity
         gauge_names=tuple(gauges), gauge_positions=tuple((0.1 * j,) * (dim - 1) for j in range(len(gauges))),
         config={"scene": {"name": "synthetic", "dim": dim}, "run": {"end_time": 1.0}, "outputs": ["test"]},
         gauge_references=refs or {}, gauge_velocity_references=velocity_refs or {}, section_names=SECTIONS,
-        inflow_names=INFLOWS,
+        inflow_names=INFLOWS, probe_names=PROBES,
     )
 
 

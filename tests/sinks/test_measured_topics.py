@@ -35,13 +35,15 @@ def _mcap_messages(path):
 
 def test_topic_names_follow_the_layers():
     params = rm.TopicParams(topic_prefix="/lab/", gauge_velocity=["surface", "depth_mean", "surface"], discharge=True,
-                            inflows=True)
-    assert params.measured_fields() == ["gauge_surface_velocity", "gauge_velocity", "discharges", "inflows"]
+                            pressures=True, inflows=True)
+    assert params.measured_fields() == ["gauge_surface_velocity", "gauge_velocity", "discharges", "pressures",
+                                        "inflows"]
     names = rm.topic_names(params)
     assert names["gauge_velocity"] == "/lab/gauge_velocity"
     assert names["gauge_surface_velocity"] == "/lab/gauge_surface_velocity"
     assert names["discharges"] == "/lab/discharges"
     assert names["inflows"] == "/lab/inflows"
+    assert names["pressures"] == "/lab/pressures"
     qos = rm.TopicQos(inflows={"depth": 3}, gauge_velocity={"depth": 7})
     assert (qos.of("inflows").depth, qos.of("gauge_surface_velocity").depth, qos.of("discharges").depth) == (3, 7, 10)
     assert set(rm.topic_names(rm.TopicParams())) == {"gauges", "particles", "clock"}  # none unless asked
@@ -143,6 +145,23 @@ def test_mcap_records_the_discharges_labelled_by_section(tmp_path):
     assert json.loads(meta["mpsframe.run"]["section_names"]) == list(S.SECTIONS)
 
 
+def test_mcap_records_the_pressures_labelled_by_probe(tmp_path):
+    pytest.importorskip("mcap_ros2")
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    frames = [S.frame(i, 500, 2) for i in range(3)]
+    sink = McapSink(McapParams(pressures=True))
+    assert "pressures" in sink.fields_wanted() and "discharges" not in sink.fields_wanted()
+    S.drive(sink, _run(tmp_path, 2), frames)
+    msgs, meta = _mcap_messages(tmp_path / "run.mcap")
+    got = [d for t, d in msgs if t == "/mpsframe/pressures"]
+    assert len(got) == 3
+    for fr, d in zip(frames, got):
+        assert rm.gauge_names_of(d) == list(S.PROBES)
+        np.testing.assert_array_equal(np.array(d.data, np.float32), fr.fields["pressures"].astype(np.float32))
+    assert json.loads(meta["mpsframe.run"]["probe_names"]) == list(S.PROBES)
+
+
 def _rerun_and_exported(tmp_path, capsys, frames, dim, **option):
     """Drive a rerun sink and an mcap sink with ``option``, export the recording to rerun:
     (what export printed, [(rrd path, dtype its values went through)])."""
@@ -173,6 +192,17 @@ def test_rerun_and_export_carry_the_discharges(tmp_path, capsys):
         ent = read_rrd(path)
         for j, s in enumerate(S.SECTIONS):
             _assert_logged(ent[f"/sections/{s}"], [dtype(f.fields["discharges"][j]) for f in frames], frames)
+
+
+def test_rerun_and_export_carry_the_pressures(tmp_path, capsys):
+    frames = [S.frame(i, 500, 2) for i in range(4)]
+    printed, files = _rerun_and_exported(tmp_path, capsys, frames, 2, pressures=True)
+    assert "4 pressure samples" in printed
+    for path, dtype in files:
+        ent = read_rrd(path)
+        assert not any(e.startswith("/sections") for e in ent)  # discharges were not asked for
+        for j, s in enumerate(S.PROBES):
+            _assert_logged(ent[f"/probes/{s}"], [dtype(f.fields["pressures"][j]) for f in frames], frames)
 
 
 def test_mcap_records_the_inflows_by_name_and_column(tmp_path):

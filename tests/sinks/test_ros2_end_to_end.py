@@ -54,6 +54,7 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
         "/mpsframe/particles": (rm.POINTCLOUD2, n_frames),
         "/mpsframe/gauge_velocity": (rm.FLOAT32_MULTI_ARRAY, n_frames),
         "/mpsframe/discharges": (rm.FLOAT32_MULTI_ARRAY, n_frames),
+        "/mpsframe/pressures": (rm.FLOAT32_MULTI_ARRAY, n_frames),
         "/clock": (rm.CLOCK, n_frames),
     }, timeout_s=90)
     cfg = {
@@ -64,15 +65,17 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
             "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]}],
             "gauges": [{"name": "mid", "position": [0.25]}, {"name": "left", "position": [0.1]}],
             "sections": [{"name": "middle", "position": [0.25]}],
+            "probes": [{"name": "bed", "position": [0.25, 0.0]}, {"name": "wall", "position": [0.0, 0.1]}],
         },
         "numerics": {"l0": 0.05, "dt": 0.002},
         "run": {"end_time": 0.05, "gauge_interval": 0.01, "progress": False},
         "outputs": [
             {"type": "ros2", "every_s": 0.01, "wait_for_subscribers_s": 20, "drop_policy": "block",
-             "gauge_velocity": ["depth_mean"], "discharge": True},
+             "gauge_velocity": ["depth_mean"], "discharge": True, "pressures": True},
             {"type": "snapshots_npz", "every_s": 0.01},
             {"type": "gauge_velocity_csv", "every_s": 0.01, "digits": 9},
             {"type": "discharge_csv", "every_s": 0.01, "digits": 9},
+            {"type": "pressures_csv", "every_s": 0.01, "digits": 9},
         ],
     }
     path = tmp_path / "ros.yaml"
@@ -127,6 +130,16 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
     for msg, t in zip(discharges, clock_t):
         assert rm.gauge_names_of(msg) == ["middle"]
         np.testing.assert_allclose(msg.data, [float(rows[round(float(t), 6)]["middle_q_m2ps"])], rtol=1e-6, atol=1e-9)
+
+    with open(out / "pressures.csv") as fh:
+        rows = {round(float(r["t_s"]), 6): r for r in csv.DictReader(fh)}
+    pressures = [deserialize_message(b, Float32MultiArray) for b in by_topic["/mpsframe/pressures"]]
+    assert len(pressures) == n_frames
+    for msg, t in zip(pressures, clock_t):
+        row = rows[round(float(t), 6)]
+        assert rm.gauge_names_of(msg) == ["bed", "wall"]
+        np.testing.assert_allclose(msg.data, [float(row["bed_p_Pa"]), float(row["wall_p_Pa"])], rtol=1e-6)
+    assert pressures[-1].data[0] > 2000.0  # 0.3 m of water on the bed: about rho g 0.275 m
 
 
 def test_run_publishes_each_inflows_discharge_and_volume(listener, ros_env, tmp_path):
