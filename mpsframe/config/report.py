@@ -151,6 +151,10 @@ class ReportConfig(BaseModel):
                     "arrival depends on its threshold (metrics.md 'Arrival at other thresholds', "
                     "arrival_thresholds.csv), m; the metrics use gauge_threshold_m",
     )
+    pressure_mean_s: float | None = Field(
+        None, gt=0.0,
+        description="also score each probe's pressure averaged over this centred window (a sensor's finite "
+                    "response; MPS pressure is spiky), s; None = the raw record only")
     dpi: int = Field(120, ge=30, le=600, description="PNG resolution, dots per inch")
 
     @model_validator(mode="after")

@@ -263,13 +263,17 @@ def plot_discharges(path: Path, series: list[tuple[str, str, np.ndarray, np.ndar
 def plot_pressures(path: Path, panels: list, title: str, citations: list[str], end_time: float | None,
                    dpi: int = 120) -> None:
     """One panel per probe: the simulated pressure p(t) (Pa), and the measured one where
-    given; ``panels`` holds (label, t, p, measured (t, p) or None, measured label or None)."""
+    given; ``panels`` holds (label, t, p, measured (t, p) or None, measured label or None,
+    running mean or None, its window in s or None)."""
     n = len(panels)
     fig = _new(10, 2.4 * n + 1.0)
     axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
-    for ax, (label, t, p, measured, measured_label) in zip(axes, panels):
+    for ax, (label, t, p, measured, measured_label, mean, window) in zip(axes, panels):
         ok = np.isfinite(p)
-        ax.plot(t[ok], p[ok], lw=0.9, label=f"{label}, simulated")
+        ax.plot(t[ok], p[ok], lw=0.9, label=f"{label}, simulated", alpha=0.45 if mean is not None else 1.0)
+        if mean is not None:
+            good = np.isfinite(mean)
+            ax.plot(t[good], mean[good], lw=1.4, color="C3", label=f"{label}, simulated, {window:g} s mean")
         if measured is not None:
             ax.plot(measured[0], measured[1], "k.", ms=3, label=measured_label or "measured")
         ax.axhline(0.0, color="0.6", lw=0.6)

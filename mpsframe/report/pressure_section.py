@@ -24,6 +24,20 @@ from mpsframe.report.gauge_section import until
 RISE_FRACTION = 0.1
 
 
+def running_mean(t: np.ndarray, p: np.ndarray, window_s: float) -> np.ndarray:
+    """The mean of ``p`` over the samples within ``window_s / 2`` (s) of each time, nan
+    samples left out (``report.pressure_mean_s``)."""
+    ok = np.isfinite(p)
+    tc, pc = t[ok], p[ok]
+    c = np.concatenate([[0.0], np.cumsum(pc)])
+    lo = np.searchsorted(tc, t - 0.5 * window_s, side="left")
+    hi = np.searchsorted(tc, t + 0.5 * window_s, side="right")
+    n = hi - lo
+    out = np.full(len(t), np.nan)
+    out[n > 0] = (c[hi] - c[lo])[n > 0] / n[n > 0]
+    return out
+
+
 @dataclass(frozen=True)
 class PressureMetrics:
     """One probe's record (Pa, s); the measured values are nan without a reference."""
@@ -92,11 +106,17 @@ def pressure_section(rep: ReportDocument) -> None:
             labels[name] = f"{references.short_citation(spec)} [{rep.cite(spec.partition(':')[0])}]"
     rows, panels = [], []
     several = len(run.pressures) > 1
+    window = run.report.pressure_mean_s
     for f in run.pressures:
         for name, p in f.p.items():
             t_w, p_w = until(f.t, p, run.report.metrics_until_s)
             rows.append(pressure_metrics(name, f.file, t_w, p_w, measured.get(name)))
-            panels.append((f"{name} ({f.file})" if several else name, f.t, p, measured.get(name), labels.get(name)))
+            label = f"{name} ({f.file})" if several else name
+            mean = running_mean(f.t, p, window) if window else None
+            if mean is not None:
+                rows.append(pressure_metrics(f"{name}, {window:g} s mean", f.file, *until(f.t, mean, run.report.metrics_until_s),
+                                             measured.get(name)))
+            panels.append((label, f.t, p, measured.get(name), labels.get(name), mean, window))
     rep.pressure = rep.result.pressure = rows
     path = rep.out / "pressures.png"
     figures.plot_pressures(path, panels, rep.title, [references.citation(d) for d in rep.datasets],
@@ -126,7 +146,9 @@ def pressure_markdown(rep: ReportDocument) -> list[str]:
              f"Rise: the first time p exceeds {RISE_FRACTION:g} of the measured peak (of the simulated one without "
              "a reference). Peak and mean over the overlap of both records; nRMS: RMS of (simulated − measured) "
              "at the measured times in the overlap, over the measured peak"
-             + (f"; all over t ≤ {window:g} s" if window is not None else "") + ".", "",
+             + (f"; all over t ≤ {window:g} s" if window is not None else "") + "."
+             + (f" A row '…, {rep.run.report.pressure_mean_s:g} s mean' scores the record averaged over that centred "
+                "window (report.pressure_mean_s)." if rep.run.report.pressure_mean_s else ""), "",
              "| probe | samples | peak (Pa) at t (s) | measured peak at t (s) | rise (s) | measured rise (s) | "
              "rise error (s) | mean (Pa) | measured mean (Pa) | nRMS |",
              "|---|---|---|---|---|---|---|---|---|---|"]
