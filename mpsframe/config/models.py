@@ -316,17 +316,10 @@ class Scene(Strict):
         for k, gate in enumerate(self.gates):
             need(gate.min, f"gates[{k}].min")
             need(gate.max, f"gates[{k}].max")
-        names = [g.name for g in self.gauges]
-        if len(set(names)) != len(names):
-            raise ValueError(f"gauge names must be unique, got {names}")
+        _require_unique("gauge", self.gauges)
         for g in self.gauges:
             need(g.position, f"gauge '{g.name}' position", d - 1)
-            for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, g.position)):
-                if not lo <= v <= hi:
-                    raise ValueError(
-                        f"gauge '{g.name}' at {g.position} lies outside the domain "
-                        f"({'xyz'[c]} must be within [{lo}, {hi}])"
-                    )
+            self._require_inside(f"gauge '{g.name}' at {g.position}", g.position)
         self._check_sections()
         self._check_probes()
         self._check_inflows()
@@ -337,9 +330,7 @@ class Scene(Strict):
     def _check_inflows(self) -> None:
         d = self.dimension
         axis_names = "xz" if d == 2 else "xyz"  # a 2D scene's second axis is the vertical
-        names = [f.name for f in self.inflows]
-        if len(set(names)) != len(names):
-            raise ValueError(f"inflow names must be unique, got {names}")
+        _require_unique("inflow", self.inflows)
         for f in self.inflows:
             if d == 2 and f.axis != 0:
                 raise ValueError(f"inflow '{f.name}': direction {f.direction} is for a 3D scene; a 2D scene's "
@@ -357,24 +348,24 @@ class Scene(Strict):
                     raise ValueError(f"inflow '{f.name}': its face [{a}, {b}] along {axis_names[k]} leaves the domain "
                                      f"[{lo[k]}, {hi[k]}]")
 
+    def _require_inside(self, what: str, point) -> None:
+        """ValueError naming ``what`` unless ``point`` (its leading coordinates: a plan
+        position has D - 1) lies inside the domain, its faces included."""
+        for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, point)):
+            if not lo <= v <= hi:
+                raise ValueError(f"{what} lies outside the domain ({'xyz'[c]} must be within [{lo}, {hi}])")
+
     def _check_probes(self) -> None:
         d = self.dimension
-        names = [p.name for p in self.probes]
-        if len(set(names)) != len(names):
-            raise ValueError(f"probe names must be unique, got {names}")
+        _require_unique("probe", self.probes)
         for p in self.probes:
             if len(p.position) != d:
                 raise ValueError(f"probe '{p.name}' position has {len(p.position)} coordinates; a {d}D scene needs {d}")
-            for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, p.position)):
-                if not lo <= v <= hi:
-                    raise ValueError(f"probe '{p.name}' at {p.position} lies outside the domain "
-                                     f"({'xyz'[c]} must be within [{lo}, {hi}])")
+            self._require_inside(f"probe '{p.name}' at {p.position}", p.position)
 
     def _check_sections(self) -> None:
         d = self.dimension
-        names = [s.name for s in self.sections]
-        if len(set(names)) != len(names):
-            raise ValueError(f"section names must be unique, got {names}")
+        _require_unique("section", self.sections)
         for s in self.sections:
             given = {"position": s.position, "start": s.start, "end": s.end}
             needed = ("position",) if d == 2 else ("start", "end")
@@ -389,12 +380,16 @@ class Scene(Strict):
                 if len(point) != d - 1:
                     raise ValueError(f"section '{s.name}' {key} has {len(point)} coordinates; a {d}D scene "
                                      f"needs {d - 1}")
-                for c, (lo, hi, v) in enumerate(zip(self.domain.min, self.domain.max, point)):
-                    if not lo <= v <= hi:
-                        raise ValueError(f"section '{s.name}' {key} {point} lies outside the domain "
-                                         f"({'xyz'[c]} must be within [{lo}, {hi}])")
+                self._require_inside(f"section '{s.name}' {key} {point}", point)
             if d == 3 and list(s.start) == list(s.end):
                 raise ValueError(f"section '{s.name}': start and end are the same point")
+
+
+def _require_unique(kind: str, sites) -> None:
+    """ValueError unless the ``name`` of every gauge (section, probe) in ``sites`` is its own."""
+    names = [s.name for s in sites]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{kind} names must be unique, got {names}")
 
 
 def _check_solid_dimension(s, d: int, where: str) -> None:

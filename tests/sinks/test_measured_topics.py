@@ -130,36 +130,27 @@ def test_export_carries_the_velocity_topics_into_rerun(tmp_path, capsys):
     assert not any(e.startswith("/gauges/gauge") for e in ent)  # not mistaken for depth samples
 
 
-def test_mcap_records_the_discharges_labelled_by_section(tmp_path):
+@pytest.mark.parametrize("option,field,names,meta_key", [
+    ("discharge", "discharges", S.SECTIONS, "section_names"),
+    ("pressures", "pressures", S.PROBES, "probe_names"),
+], ids=["discharges", "pressures"])
+def test_mcap_records_a_named_series_labelled_by_its_sites(tmp_path, option, field, names, meta_key):
+    """The discharges (one per section) and the pressures (one per probe): one value per
+    site, labelled with the sites' names, only the field asked for."""
     pytest.importorskip("mcap_ros2")
     from mpsframe.sinks.mcap_sink import McapParams, McapSink
 
     frames = [S.frame(i, 500, 2) for i in range(3)]
-    S.drive(McapSink(McapParams(discharge=True)), _run(tmp_path, 2), frames)
-    msgs, meta = _mcap_messages(tmp_path / "run.mcap")
-    got = [d for t, d in msgs if t == "/mpsframe/discharges"]
-    assert len(got) == 3
-    for fr, d in zip(frames, got):
-        assert rm.gauge_names_of(d) == list(S.SECTIONS)
-        np.testing.assert_array_equal(np.array(d.data, np.float32), fr.fields["discharges"].astype(np.float32))
-    assert json.loads(meta["mpsframe.run"]["section_names"]) == list(S.SECTIONS)
-
-
-def test_mcap_records_the_pressures_labelled_by_probe(tmp_path):
-    pytest.importorskip("mcap_ros2")
-    from mpsframe.sinks.mcap_sink import McapParams, McapSink
-
-    frames = [S.frame(i, 500, 2) for i in range(3)]
-    sink = McapSink(McapParams(pressures=True))
-    assert "pressures" in sink.fields_wanted() and "discharges" not in sink.fields_wanted()
+    sink = McapSink(McapParams(**{option: True}))
+    assert field in sink.fields_wanted() and not ({"discharges", "pressures"} - {field}) & sink.fields_wanted()
     S.drive(sink, _run(tmp_path, 2), frames)
     msgs, meta = _mcap_messages(tmp_path / "run.mcap")
-    got = [d for t, d in msgs if t == "/mpsframe/pressures"]
+    got = [d for t, d in msgs if t == f"/mpsframe/{field}"]
     assert len(got) == 3
     for fr, d in zip(frames, got):
-        assert rm.gauge_names_of(d) == list(S.PROBES)
-        np.testing.assert_array_equal(np.array(d.data, np.float32), fr.fields["pressures"].astype(np.float32))
-    assert json.loads(meta["mpsframe.run"]["probe_names"]) == list(S.PROBES)
+        assert rm.gauge_names_of(d) == list(names)
+        np.testing.assert_array_equal(np.array(d.data, np.float32), fr.fields[field].astype(np.float32))
+    assert json.loads(meta["mpsframe.run"][meta_key]) == list(names)
 
 
 def _rerun_and_exported(tmp_path, capsys, frames, dim, **option):
@@ -184,25 +175,20 @@ def _assert_logged(batches, values, frames) -> None:
     np.testing.assert_allclose(sim_times(batches), [f.t for f in frames], atol=1e-9)
 
 
-def test_rerun_and_export_carry_the_discharges(tmp_path, capsys):
-    frames = [S.frame(i, 500, 3) for i in range(4)]
-    printed, files = _rerun_and_exported(tmp_path, capsys, frames, 3, discharge=True)
-    assert "4 discharge samples" in printed
+@pytest.mark.parametrize("option,field,names,entity,dim,printed_as", [
+    ("discharge", "discharges", S.SECTIONS, "sections", 3, "4 discharge samples"),
+    ("pressures", "pressures", S.PROBES, "probes", 2, "4 pressure samples"),
+], ids=["discharges", "pressures"])
+def test_rerun_and_export_carry_a_named_series(tmp_path, capsys, option, field, names, entity, dim, printed_as):
+    frames = [S.frame(i, 500, dim) for i in range(4)]
+    printed, files = _rerun_and_exported(tmp_path, capsys, frames, dim, **{option: True})
+    assert printed_as in printed
+    other = {"sections", "probes"} - {entity}
     for path, dtype in files:
         ent = read_rrd(path)
-        for j, s in enumerate(S.SECTIONS):
-            _assert_logged(ent[f"/sections/{s}"], [dtype(f.fields["discharges"][j]) for f in frames], frames)
-
-
-def test_rerun_and_export_carry_the_pressures(tmp_path, capsys):
-    frames = [S.frame(i, 500, 2) for i in range(4)]
-    printed, files = _rerun_and_exported(tmp_path, capsys, frames, 2, pressures=True)
-    assert "4 pressure samples" in printed
-    for path, dtype in files:
-        ent = read_rrd(path)
-        assert not any(e.startswith("/sections") for e in ent)  # discharges were not asked for
-        for j, s in enumerate(S.PROBES):
-            _assert_logged(ent[f"/probes/{s}"], [dtype(f.fields["pressures"][j]) for f in frames], frames)
+        assert not any(e.startswith(f"/{o}") for o in other for e in ent)  # only what was asked for
+        for j, site in enumerate(names):
+            _assert_logged(ent[f"/{entity}/{site}"], [dtype(f.fields[field][j]) for f in frames], frames)
 
 
 def test_mcap_records_the_inflows_by_name_and_column(tmp_path):

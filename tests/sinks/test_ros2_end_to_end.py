@@ -123,22 +123,17 @@ def test_run_publishes_the_solver_arrays(listener, ros_env, tmp_path):
         np.testing.assert_allclose(u[:, 0], [float(row["mid_u_mps"]), float(row["left_u_mps"])], rtol=1e-6, atol=1e-9)
     assert any(np.abs(rm.decode_gauge_velocity(m)[1]).max() > 0 for m in velocities[1:])  # measured, not zeros
 
-    with open(out / "discharge.csv") as fh:
-        rows = {round(float(r["t_s"]), 6): r for r in csv.DictReader(fh)}
-    discharges = [deserialize_message(b, Float32MultiArray) for b in by_topic["/mpsframe/discharges"]]
-    assert len(discharges) == n_frames
-    for msg, t in zip(discharges, clock_t):
-        assert rm.gauge_names_of(msg) == ["middle"]
-        np.testing.assert_allclose(msg.data, [float(rows[round(float(t), 6)]["middle_q_m2ps"])], rtol=1e-6, atol=1e-9)
-
-    with open(out / "pressures.csv") as fh:
-        rows = {round(float(r["t_s"]), 6): r for r in csv.DictReader(fh)}
+    for topic, file, columns in (("/mpsframe/discharges", "discharge.csv", ["middle_q_m2ps"]),
+                                 ("/mpsframe/pressures", "pressures.csv", ["bed_p_Pa", "wall_p_Pa"])):
+        with open(out / file) as fh:
+            rows = {round(float(r["t_s"]), 6): r for r in csv.DictReader(fh)}
+        msgs = [deserialize_message(b, Float32MultiArray) for b in by_topic[topic]]
+        assert len(msgs) == n_frames
+        for msg, t in zip(msgs, clock_t):
+            assert rm.gauge_names_of(msg) == [c.rsplit("_", 2)[0] for c in columns]  # the sites' names
+            np.testing.assert_allclose(msg.data, [float(rows[round(float(t), 6)][c]) for c in columns],
+                                       rtol=1e-6, atol=1e-9)
     pressures = [deserialize_message(b, Float32MultiArray) for b in by_topic["/mpsframe/pressures"]]
-    assert len(pressures) == n_frames
-    for msg, t in zip(pressures, clock_t):
-        row = rows[round(float(t), 6)]
-        assert rm.gauge_names_of(msg) == ["bed", "wall"]
-        np.testing.assert_allclose(msg.data, [float(row["bed_p_Pa"]), float(row["wall_p_Pa"])], rtol=1e-6)
     assert pressures[-1].data[0] > 2000.0  # 0.3 m of water on the bed: about rho g 0.275 m
 
 
