@@ -1,5 +1,5 @@
-"""Accuracy against cost for a scene with measured gauges: each l0 (or variant) is run to
-``--t-end`` and scored by the report's own metrics, next to the wall time it took.
+"""Accuracy against cost for a scene with measured gauges or probes: each l0 (or variant)
+is run to ``--t-end`` and scored by the report's own metrics, next to the wall time it took.
 
 For each ``--l0`` (and each ``--variant``, a ';'-separated group of ``--set``
 overrides) the config is run with ``mpsframe``'s time loop into ``--runs-dir`` (one
@@ -9,7 +9,9 @@ adds finished or stopped run directories of the same scene without re-running th
 0..``--t-end`` by ``mpsframe report``'s definitions (arrival: the config's
 ``report.gauge_threshold_m``; nRMS: RMS difference over the measured peak), so the
 numbers are those the report would print.  Prints a table (arrival error and nRMS per
-gauge, particles, steps, wall time, solver iterations per step) and writes JSON.  The
+gauge; for each probe with a measured pressure its rise error, its mean over the
+measured one's and its nRMS; particles, steps, wall time, solver iterations per step)
+and writes JSON.  The
 machine is noisy: compare wall times measured in one study, on a quiet machine.
 Ctrl-C stops the run in progress after its current step (as ``mpsframe run`` does),
 scores it as a stopped row and runs no more.
@@ -54,7 +56,15 @@ def score(run_dir: Path, t_end: float) -> dict:
         "relative_residual_max": solver.get("relative_residual_max"),
         "gauges": {m.gauge: {"arrival_error_s": m.arrival_error_s, "arrival_ok": m.arrival_ok,
                              "nrms": m.nrms, "peak_error_m": m.peak_error_m} for m in result.metrics},
+        "probes": {m.probe: {"rise_error_s": _finite(m.rise_error), "mean_p_Pa": _finite(m.mean),
+                             "measured_mean_p_Pa": _finite(m.measured_mean), "peak_p_Pa": _finite(m.peak),
+                             "nrms": _finite(m.nrms)} for m in result.pressure},
     }
+
+
+def _finite(v):
+    """A metric for JSON: None where it is nan (no measured record to score against)."""
+    return None if v is None or v != v else float(v)
 
 
 def _flatten(data, prefix: str = "") -> dict:
@@ -111,8 +121,10 @@ def main(argv=None) -> int:
     for run in args.run:
         rows.append({"variant": None, "differs_from_config": differences(run, args.config), **score(run, args.t_end)})
     names = list(rows[0]["gauges"]) if rows else []
+    probes = [n for n, p in rows[0]["probes"].items() if p["nrms"] is not None] if rows else []
     head = ["l0 (m)", "variant", "particles", "steps", "wall (s)", "solver it/step"] + \
-        [f"{g} arrival err (s)" for g in names] + [f"{g} nRMS" for g in names]
+        [f"{g} arrival err (s)" for g in names] + [f"{g} nRMS" for g in names] + \
+        [f"{p} {what}" for p in probes for what in ("rise err (s)", "mean / measured", "nRMS")]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in sorted(rows, key=lambda r: -r["l0"]):
@@ -121,6 +133,10 @@ def main(argv=None) -> int:
                  str(r["steps"]), f"{r['wall_time_s']:.0f}", _fmt(r["solver_iterations_mean"], ".1f")]
         cells += [_fmt(g[n]["arrival_error_s"], "+.2f") for n in names]
         cells += [_fmt(g[n]["nrms"], ".3f") for n in names]
+        for n in probes:
+            p = r["probes"].get(n, {})
+            ratio = p["mean_p_Pa"] / p["measured_mean_p_Pa"] if p.get("measured_mean_p_Pa") else None
+            cells += [_fmt(p.get("rise_error_s"), "+.3f"), _fmt(ratio, ".2f"), _fmt(p.get("nrms"), ".3f")]
         print("| " + " | ".join(cells) + " |")
     payload = {"config": str(args.config), "t_end": args.t_end, "overrides": args.overrides,
                "cpu_count": os.cpu_count(), "rows": rows}

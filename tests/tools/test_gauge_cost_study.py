@@ -93,3 +93,25 @@ def test_an_interrupt_stops_the_study_after_the_run_in_progress(tmp_path, mps):
     assert row["status"] == "stopped" and 0 < row["t_reached"] < 200 and row["variant_overrides"] == []
     assert sorted(p.name for p in runs.iterdir()) == ["l0_0.05_v0"]
     assert "SIGINT received" in stderr and "Traceback" not in stderr
+
+
+def test_a_probe_with_a_measured_pressure_is_scored_beside_the_gauges(tmp_path, mps):
+    # the tiny tank's bed pressure against Buchner's record, which starts at 0.50 s: a
+    # meaningless pairing, but the numbers are the report's, over the records' overlap
+    scene = mps.tiny_scene_dict(
+        scene={"probes": [{"name": "bed", "position": [0.25, 0.0], "reference": "buchner_2002:P1"}]},
+        run={"end_time": 0.6, "gauge_interval": 0.01},
+    )
+    config = mps.write_scene(tmp_path / "tiny.yaml", scene)
+    out = tmp_path / "study.json"
+    proc = subprocess.run([sys.executable, str(mps.REPO / "tools" / "gauge_cost_study.py"), str(config),
+                           "--l0", "0.1", "--t-end", "0.6", "--runs-dir", str(tmp_path / "runs"),
+                           "--out", str(out)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    (row,) = json.loads(out.read_text())["rows"]
+    report = make_report(row["run_dir"], tmp_path / "rep", log=lambda m: None,
+                         overrides=["report.metrics_until_s=0.6"])
+    (m,) = report.pressure
+    assert row["probes"]["bed"]["nrms"] == m.nrms > 0
+    assert row["probes"]["bed"]["mean_p_Pa"] == m.mean > 0
+    assert "bed rise err (s)" in proc.stdout and "bed nRMS" in proc.stdout
