@@ -116,8 +116,9 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
 
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
-    scene without gauges (sections, inflows), or a ``gauge_velocity``, ``discharge`` or
-    ``inflows`` option without them: the file would hold nothing but times."""
+    scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
+    ``discharge``, ``pressures`` or ``inflows`` option without them: the file would hold
+    nothing but times."""
     for k, sink in enumerate(sinks):
         wanted = sink.fields_wanted()
         for fields, sites, key in ((GAUGE_FIELDS, cfg.scene.gauges, "gauges"),
@@ -130,26 +131,15 @@ def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMa
                     f"writes {key[:-1]} series only, and scene.{key} is empty; add {key} to the scene or remove "
                     "this output."
                 )
-        if getattr(sink.params, "discharge", False) and not cfg.scene.sections:
-            raise ConfigError(
-                f"invalid config: {format_location(('outputs', k, 'discharge'), lines, source)}: the scene has no "
-                "sections to measure a discharge through; add scene.sections or remove discharge."
-            )
-        if getattr(sink.params, "pressures", False) and not cfg.scene.probes:
-            raise ConfigError(
-                f"invalid config: {format_location(('outputs', k, 'pressures'), lines, source)}: the scene has no "
-                "probes to record a pressure at; add scene.probes or remove pressures."
-            )
-        if getattr(sink.params, "inflows", False) and not cfg.scene.inflows:
-            raise ConfigError(
-                f"invalid config: {format_location(('outputs', k, 'inflows'), lines, source)}: the scene has no "
-                "inflows to report; add scene.inflows or remove inflows."
-            )
-        if getattr(sink.params, "gauge_velocity", None) and not cfg.scene.gauges:
-            raise ConfigError(
-                f"invalid config: {format_location(('outputs', k, 'gauge_velocity'), lines, source)}: the scene has "
-                "no gauges to measure a velocity at; add scene.gauges or remove gauge_velocity."
-            )
+        for option, sites, key, what in (("discharge", cfg.scene.sections, "sections", "to measure a discharge through"),
+                                         ("pressures", cfg.scene.probes, "probes", "to record a pressure at"),
+                                         ("inflows", cfg.scene.inflows, "inflows", "to report"),
+                                         ("gauge_velocity", cfg.scene.gauges, "gauges", "to measure a velocity at")):
+            if getattr(sink.params, option, None) and not sites:
+                raise ConfigError(
+                    f"invalid config: {format_location(('outputs', k, option), lines, source)}: the scene has no "
+                    f"{key} {what}; add scene.{key} or remove {option}."
+                )
 
 
 def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", base_dir: Path | None = None,

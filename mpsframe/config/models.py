@@ -301,10 +301,7 @@ class Scene(Strict):
     def _consistent(self):
         d = self.dimension
 
-        def need(vec, what, n=d):
-            if vec is not None and len(vec) != n:
-                raise ValueError(f"{what} has {len(vec)} coordinates; a {d}D scene needs {n}")
-
+        need = self._require_coordinates
         need(self.domain.min, "domain.min")
         need(self.domain.max, "domain.max")
         for k, f in enumerate(self.fluid):
@@ -348,6 +345,13 @@ class Scene(Strict):
                     raise ValueError(f"inflow '{f.name}': its face [{a}, {b}] along {axis_names[k]} leaves the domain "
                                      f"[{lo[k]}, {hi[k]}]")
 
+    def _require_coordinates(self, vec, what: str, n: int | None = None) -> None:
+        """ValueError naming ``what`` unless ``vec`` (if given) has ``n`` coordinates
+        (default the scene's dimension)."""
+        n = self.dimension if n is None else n
+        if vec is not None and len(vec) != n:
+            raise ValueError(f"{what} has {len(vec)} coordinates; a {self.dimension}D scene needs {n}")
+
     def _require_inside(self, what: str, point) -> None:
         """ValueError naming ``what`` unless ``point`` (its leading coordinates: a plan
         position has D - 1) lies inside the domain, its faces included."""
@@ -356,11 +360,9 @@ class Scene(Strict):
                 raise ValueError(f"{what} lies outside the domain ({'xyz'[c]} must be within [{lo}, {hi}])")
 
     def _check_probes(self) -> None:
-        d = self.dimension
         _require_unique("probe", self.probes)
         for p in self.probes:
-            if len(p.position) != d:
-                raise ValueError(f"probe '{p.name}' position has {len(p.position)} coordinates; a {d}D scene needs {d}")
+            self._require_coordinates(p.position, f"probe '{p.name}' position")
             self._require_inside(f"probe '{p.name}' at {p.position}", p.position)
 
     def _check_sections(self) -> None:
@@ -486,8 +488,6 @@ class Stages(Strict):
         if isinstance(data, dict):
             data = dict(data)
             for slot, value in data.items():
-                if isinstance(value, str):
-                    data[slot] = value = {"type": value}
                 if isinstance(value, dict) and "type" not in value and slot in STAGE_DEFAULTS:
                     data[slot] = {"type": STAGE_DEFAULTS[slot], **value}
         return data

@@ -184,24 +184,29 @@ def _scene_names(config: dict[str, Any], key: str) -> list[str]:
     return [str(s.get("name")) for s in (config.get("scene") or {}).get(key) or [] if isinstance(s, dict)]
 
 
+def _site_series(path: Path, config: dict[str, Any], key: str, columns, sink: str, default_file: str, what: str,
+                 notes: list[str]):
+    """``(file name, t, {site: values})`` of each ``sink`` output of the run, one value per
+    site of ``scene.<key>`` in its ``columns(names)``; a scene with such sites and no such
+    output wrote ``default_file`` on its own."""
+    names = _scene_names(config, key)
+    return [(name, t, {s: cols[c] for s, c in zip(names, columns(names)) if c in cols})
+            for _, name, t, cols in _series_outputs(path, config, sink, default_file, what, notes,
+                                                    implied=bool(names))]
+
+
 def _read_discharges(path: Path, config: dict[str, Any], dim: int, notes: list[str]) -> list[DischargeFile]:
-    """The files of the run's ``discharge_csv`` outputs (sinks/discharge_csv.py); a scene
-    with sections and no such output wrote ``discharge.csv`` on its own."""
-    sections = _scene_names(config, "sections")
-    columns = discharge_columns(sections, dim)
-    return [DischargeFile(file=name, t=t, q={s: cols[c] for s, c in zip(sections, columns) if c in cols})
-            for _, name, t, cols in _series_outputs(path, config, "discharge_csv", "discharge.csv", "discharge",
-                                                    notes, implied=bool(sections))]
+    """The files of the run's ``discharge_csv`` outputs (sinks/discharge_csv.py)."""
+    return [DischargeFile(file=name, t=t, q=q)
+            for name, t, q in _site_series(path, config, "sections", lambda s: discharge_columns(s, dim),
+                                           "discharge_csv", "discharge.csv", "discharge", notes)]
 
 
 def _read_pressures(path: Path, config: dict[str, Any], notes: list[str]) -> list[PressureFile]:
-    """The files of the run's ``pressures_csv`` outputs (sinks/pressures_csv.py); a scene
-    with probes and no such output wrote ``pressures.csv`` on its own."""
-    probes = _scene_names(config, "probes")
-    columns = pressure_columns(probes)
-    return [PressureFile(file=name, t=t, p={s: cols[c] for s, c in zip(probes, columns) if c in cols})
-            for _, name, t, cols in _series_outputs(path, config, "pressures_csv", "pressures.csv", "pressure",
-                                                    notes, implied=bool(probes))]
+    """The files of the run's ``pressures_csv`` outputs (sinks/pressures_csv.py)."""
+    return [PressureFile(file=name, t=t, p=p)
+            for name, t, p in _site_series(path, config, "probes", pressure_columns, "pressures_csv",
+                                           "pressures.csv", "pressure", notes)]
 
 
 def _read_velocities(path: Path, config: dict[str, Any], dim: int, notes: list[str]) -> list[GaugeVelocityFile]:

@@ -46,8 +46,9 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
               "skipped": 0}
     topics = json.loads(run.get("topics", "{}"))
     velocity_topics = {topic: field for field, topic in topics.items() if field in VELOCITY_LAYER_FIELDS.values()}
-    discharge_topic = topics.get("discharges")
-    pressure_topic = topics.get("pressures")
+    # topics of one value per named site: the writer's method and the count they add to
+    site_topics = {topics[f]: (log, f) for f, log in (("discharges", writer.log_discharges),
+                                                      ("pressures", writer.log_pressures)) if f in topics}
     inflow_topic = topics.get("inflows")
     try:
         if "mpsframe.config" in meta:
@@ -81,12 +82,10 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
                     names, uv = rm.decode_gauge_velocity(dec)
                     writer.log_gauge_velocity(t, None, velocity_topics[channel.topic], uv, names)
                     counts["gauge_velocity"] += 1
-                elif channel.topic == discharge_topic:
-                    writer.log_discharges(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
-                    counts["discharges"] += 1
-                elif channel.topic == pressure_topic:
-                    writer.log_pressures(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
-                    counts["pressures"] += 1
+                elif channel.topic in site_topics:
+                    log, field = site_topics[channel.topic]
+                    log(t, None, np.array(dec.data, np.float64), tuple(rm.gauge_names_of(dec)))
+                    counts[field] += 1
                 elif channel.topic == inflow_topic:
                     names, columns, rows = rm.decode_table(dec)
                     writer.log_inflows(t, None, rows, names, columns)

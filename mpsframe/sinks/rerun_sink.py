@@ -124,15 +124,17 @@ class RerunWriter:
 
     def log_discharges(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
         """The discharge through each section (m^2/s in 2D, m^3/s in 3D)."""
-        self._time(t, step)
-        for s, q in zip(names, np.asarray(values, float)):
-            self.rec.log(f"sections/{entity_part(s)}", self.rr.Scalars(float(q)))
+        self._log_per_site("sections", t, step, values, names)
 
     def log_pressures(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
         """The pressure at each probe (Pa)."""
+        self._log_per_site("probes", t, step, values, names)
+
+    def _log_per_site(self, entity: str, t: float, step: int | None, values: np.ndarray, names: Sequence[str]) -> None:
+        """One Scalars value per named site, under ``<entity>/<name>``."""
         self._time(t, step)
-        for s, p in zip(names, np.asarray(values, float)):
-            self.rec.log(f"probes/{entity_part(s)}", self.rr.Scalars(float(p)))
+        for s, v in zip(names, np.asarray(values, float)):
+            self.rec.log(f"{entity}/{entity_part(s)}", self.rr.Scalars(float(v)))
 
     def log_inflows(self, t: float, step: int | None, values: np.ndarray, names: Sequence[str],
                     columns: Sequence[str] = INFLOW_COLUMNS) -> None:
