@@ -109,3 +109,13 @@ def mps():
         tiny_scene_dict=tiny_scene_dict, write_scene=write_scene, run_cli=run_cli, popen_cli=popen_cli,
         assert_one_paragraph_error=assert_one_paragraph_error, deep_update=deep_update, REPO=REPO, PLUGINS=PLUGINS,
     )
+
+
+MAX_WORKERS = 4  # each worker compiles and runs its own scenes: about 1-3 GiB at peak
+
+
+def pytest_xdist_auto_num_workers(config) -> int:
+    """``-n auto`` (pyproject's addopts): one worker per usable core, at most MAX_WORKERS,
+    so that a large machine does not start dozens of workers that each compile numba."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, min(cores, MAX_WORKERS))

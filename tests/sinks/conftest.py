@@ -25,7 +25,10 @@ _ids = itertools.count()
 
 
 def _domain_id() -> int:
-    return 1 + (os.getpid() * 37 + next(_ids) * 11) % 200
+    """1..200, and under pytest-xdist (at most 4 workers, tests/conftest.py) a residue
+    mod 4 of each worker's own, so that two workers' tests never share a domain."""
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0) % 4
+    return 1 + 4 * ((os.getpid() * 37 + next(_ids) * 11) % 50) + worker
 
 
 def _shm_clean() -> None:
