@@ -16,6 +16,12 @@ from typing import Any
 import pytest
 import yaml
 
+# Under pytest-xdist each worker already has a core of its own: numba's threads on top
+# (2 per worker on a 2-core machine) make the OpenMP layer spin on the other worker's core,
+# about 1.4x slower overall here.  Set before any test module imports numba.
+if int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
 REPO = Path(__file__).resolve().parents[1]
 PLUGINS = REPO / "plugins"
 
