@@ -44,3 +44,10 @@ def arrival_errors(config: str, t_end: float, every: float, *overrides: str) -> 
         m = compare_gauge(g.name, t_sim, h_sim[:, k], t_meas[keep], h_meas[keep], reference=g.reference)
         errors[g.name] = m.arrival_error_s
     return errors
+
+
+def missed(errors: dict, tolerance_s: float) -> dict:
+    """Gauges beyond the tolerance (or never reached), judged as the report's arrival_ok."""
+    from mpsframe.report.metrics import arrival_within
+
+    return {name: e for name, e in errors.items() if e is None or not arrival_within(e, tolerance_s)}

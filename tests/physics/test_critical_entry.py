@@ -9,8 +9,9 @@ follows it.
 Measured (5 s, 4 ms steps): the arrival at 6 m 4.66 s against the model's 4.52 s; the
 peak discharge at 2 m 0.0637 against 0.0621 m^2/s (+3 %) (before the entry also
 followed the water standing downstream: 4.64 s and +4 %).  The whole study, with and
-without friction: docs/validation/inflows.md.  About 75 s, so behind the ``validation``
-marker (README: ``pytest -m validation``)."""
+without friction: docs/validation/inflows.md.  About 75 s; in the default suite since
+the thirty-second session (behind the ``validation`` marker before, when the suite ran
+in one process)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -46,13 +47,11 @@ def _arrival(t, h, threshold=0.01):
     return float(t[np.argmax(h > threshold)])
 
 
-@pytest.mark.validation
 def test_the_front_reaches_6_m_with_the_shallow_water_models(both):
     gauges, _, (t, h, _) = both
     assert _arrival(gauges["t_s"], gauges["x6"]) == pytest.approx(_arrival(t, h[:, 1]), abs=0.25)
 
 
-@pytest.mark.validation
 def test_the_peak_discharge_at_2_m_follows_the_shallow_water_model(both):
     _, q, (_, _, q_swe) = both
     assert q["x2_q_m2ps"].max() == pytest.approx(q_swe.max(), rel=0.06)
