@@ -30,9 +30,11 @@ def process_age_s() -> float | None:
 
 
 def machine_info() -> dict[str, Any]:
+    """Where the run ran; ``numba_threads`` because the speed, and a dam break's last
+    digits, depend on it (NUMBA_NUM_THREADS; docs/performance.md)."""
     import numba
 
-    return {"cpu_count": os.cpu_count(), "platform": platform.platform(),
+    return {"cpu_count": os.cpu_count(), "numba_threads": numba.get_num_threads(), "platform": platform.platform(),
             "python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__}
 
 

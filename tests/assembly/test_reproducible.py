@@ -1,8 +1,11 @@
 """The same config gives the same result: two runs of a small 3D dam break with the
 building case's stages (pbicgstab, corrected gradient, collision, Manning friction)
-end in bit-identical states, with numba's threads as the machine gives them.  A
-parallel reduction whose order depended on thread timing would break this."""
+end in bit-identical states.  The first test runs them as `mpsframe run` on two numba
+threads whatever the test process has (pytest-xdist workers have one, tests/conftest.py):
+a parallel reduction whose order depended on thread timing would break it."""
 from __future__ import annotations
+
+import json
 
 import numpy as np
 
@@ -35,9 +38,19 @@ def _final_state(tmp_path, mps, name):
     return np.load(out / rundir.FINAL_STATE_FILE)
 
 
+def _final_state_on_two_threads(tmp_path, mps, name):
+    path = mps.write_scene(tmp_path / f"{name}.yaml", DAM_BREAK_3D)
+    out = tmp_path / name
+    r = mps.run_cli("run", path, "--out", out, "--no-progress", env={"NUMBA_NUM_THREADS": "2"})
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["machine"]["numba_threads"] == 2 and summary["steps"] >= 30
+    return np.load(out / rundir.FINAL_STATE_FILE)
+
+
 def test_two_runs_of_a_3d_dam_break_end_bit_identical(tmp_path, mps):
-    a = _final_state(tmp_path, mps, "first")
-    b = _final_state(tmp_path, mps, "second")
+    a = _final_state_on_two_threads(tmp_path, mps, "first")
+    b = _final_state_on_two_threads(tmp_path, mps, "second")
     assert a["t"] == b["t"] and a["step"] == b["step"]
     moved = np.abs(a["v"]).max()
     assert moved > 0.1  # the column is collapsing: the test compares a flow, not a lake at rest

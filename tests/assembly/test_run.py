@@ -120,7 +120,10 @@ def test_tiny_run_writes_every_file(tmp_path, mps):
     assert js["sinks"]["gauges_csv"]["written"] == 4 and js["sinks"]["snapshots_npz"]["written"] == 4
     assert js["sinks"]["gauges_csv"]["outputs"] == [str(out / "gauges.csv")]
     assert {"written", "dropped", "write_time_s", "outputs"} <= set(js["sinks"]["snapshots_npz"])
-    assert {"cpu_count", "platform", "python", "numba"} <= set(js["machine"])
+    assert {"cpu_count", "numba_threads", "platform", "python", "numba"} <= set(js["machine"])
+    import numba
+
+    assert js["machine"]["numba_threads"] == numba.get_num_threads()
     assert js["solver"]["solves"] == 5
     assert js["first_step_s"] > 0 and js["startup_s"] > 0
     # config.resolved.yaml: the resolved config, reloadable
