@@ -25,14 +25,21 @@ _FAR = 1e6
 
 
 def box_distance(p: np.ndarray, lo, hi) -> np.ndarray:
+    """Signed distance (m) of points p (M, D) to the box [lo, hi].  Axis by axis, not as
+    reductions over a short last axis: the same numbers, 3-4x faster on Case B's 10^6
+    candidate sites (the largest part of building its particles)."""
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
     c = 0.5 * (lo + hi)
     h = 0.5 * (hi - lo)
-    q = np.abs(p - c) - h
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-    inside = np.minimum(q.max(axis=1), 0.0)
-    return outside + inside
+    outside2 = np.zeros(p.shape[0])
+    largest = np.full(p.shape[0], -np.inf)
+    for d in range(p.shape[1]):
+        q = np.abs(p[:, d] - c[d]) - h[d]
+        np.maximum(largest, q, out=largest)
+        np.maximum(q, 0.0, out=q)
+        outside2 += q * q
+    return np.sqrt(outside2) + np.minimum(largest, 0.0)
 
 
 def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
