@@ -17,8 +17,9 @@ import pytest
 import yaml
 
 # Under pytest-xdist each worker already has a core of its own: numba's threads on top
-# (2 per worker on a 2-core machine) make the OpenMP layer spin on the other worker's core,
-# about 1.4x slower overall here.  Set before any test module imports numba.
+# (2 per worker on a 2-core machine) make the OpenMP layer spin on the other worker's core:
+# four heavy physics files took 1.5x as long, the whole suite 1.1x (docs/performance.md).
+# Set before any test module imports numba.
 if int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1:
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
