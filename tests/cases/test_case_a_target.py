@@ -3,8 +3,9 @@ within 0.2 s of the measured arrival.  Behind the ``validation`` marker (``pytho
 pytest -m validation``), because it takes about 14 minutes (to 7.8 s) and because today
 it fails (README "Validation", docs/validation/cadam2d.md).  Measured: -0.28 / -0.48 /
 -0.43 / -0.01 s at P1-P4 with numba on two threads, and P4 +0.05 s on one (as in a
-pytest-xdist worker; the threads' sums round differently; thirty-second session).  Its own file, so that pytest-xdist
-runs it beside the building's target (tests/cases/test_building_target.py)."""
+pytest-xdist worker; the threads' sums round differently; thirty-second session).  Its
+own file, so that pytest-xdist runs it beside the building's target
+(tests/cases/test_building_target.py)."""
 from __future__ import annotations
 
 import pytest

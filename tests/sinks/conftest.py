@@ -25,10 +25,11 @@ _ids = itertools.count()
 
 
 def _domain_id() -> int:
-    """1..200, and under pytest-xdist (at most 4 workers, tests/conftest.py) a residue
-    mod 4 of each worker's own, so that two workers' tests never share a domain."""
-    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0) % 4
-    return 1 + 4 * ((os.getpid() * 37 + next(_ids) * 11) % 50) + worker
+    """1..200, and under pytest-xdist a residue modulo the worker count that is each
+    worker's own, so that two workers' tests never share a domain."""
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
+    return 1 + workers * ((os.getpid() * 37 + next(_ids) * 11) % (200 // workers)) + worker
 
 
 def _shm_clean() -> None:

@@ -3,6 +3,8 @@ ROS's 1..232, and never the same for two pytest-xdist workers, so that two tests
 run at once on different workers cannot hear each other's topics."""
 from __future__ import annotations
 
+import pytest
+
 
 def _domain_id(config):
     """The fixture module's function as pytest holds it (conftest modules share one name
@@ -11,17 +13,25 @@ def _domain_id(config):
                 and hasattr(m, "ros_env"))._domain_id
 
 
-def test_workers_draw_disjoint_domains(pytestconfig, monkeypatch):
+@pytest.mark.parametrize("workers", [2, 4, 8])
+def test_workers_draw_disjoint_domains(pytestconfig, monkeypatch, workers):
     domain_id = _domain_id(pytestconfig)
+    monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", str(workers))
     drawn = {}
-    for worker in range(4):
+    for worker in range(workers):
         monkeypatch.setenv("PYTEST_XDIST_WORKER", f"gw{worker}")
         drawn[worker] = {domain_id() for _ in range(300)}
     for worker, ids in drawn.items():
         assert all(1 <= i <= 200 for i in ids)
-        assert {(i - 1) % 4 for i in ids} == {worker}
-    monkeypatch.delenv("PYTEST_XDIST_WORKER")  # one process, no xdist
-    assert 1 <= domain_id() <= 200
+        assert {(i - 1) % workers for i in ids} == {worker}
+
+
+def test_one_process_draws_from_the_whole_range(pytestconfig, monkeypatch):
+    domain_id = _domain_id(pytestconfig)
+    monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)  # no xdist
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT", raising=False)
+    ids = {domain_id() for _ in range(400)}
+    assert all(1 <= i <= 200 for i in ids) and len(ids) > 100
 
 
 def test_ros_env_keeps_discovery_on_loopback(ros_env):
