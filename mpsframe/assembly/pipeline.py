@@ -166,6 +166,8 @@ class Simulation:
     skin_rebuilds: int = 0
     dt_min: float = math.inf  # s, the shortest and longest steps taken (summary.json)
     dt_max: float = 0.0
+    # offers the list measure_start built to the first step (set by _assemble_phases)
+    keep_start_lists: Callable[[float], None] | None = None
 
     # -- stepping -----------------------------------------------------------------------
     def choose_dt(self, limit: float = math.inf, then: float = math.inf) -> float:
@@ -216,9 +218,12 @@ class Simulation:
         """Number density n (eq. 5) and the free-surface flags (eqs. 14-16) of the state as
         it stands, before any step: the first frame shows them instead of zeros.  Nothing
         else changes; every step computes both again at its predicted positions."""
+        dt = self.res.config.numerics.dt
         for phase in self.phases:
             if phase.name in START_MEASURES:
-                phase.run(self.res.config.numerics.dt)
+                phase.run(dt)
+                if phase.name == "neighbours" and self.keep_start_lists is not None:
+                    self.keep_start_lists(dt)
 
 
 def build_simulation(res: Resolved) -> Simulation:
@@ -299,6 +304,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     def neighbours(dt):
         # the skins keep the list valid for the rest of this step's motion
+        if _start_lists_still_fit(dt):
+            return
         vmax = max_speed(st["v"], st["type"])
         if not math.isfinite(vmax):
             raise StepFailure("neighbours", "a fluid velocity is NaN or infinite")
@@ -321,6 +328,25 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
             lists["local"] = True
         np.copyto(lists["x_built"], x)
         build_lists(x, lists["skin"], r_max + common)
+
+    def _start_lists_still_fit(dt):
+        """True once, in the first step, when the lists measure_start built are those this
+        step would build: the same particles at the same positions and velocities, the
+        same dt (a bend90 start at l0 = 0.02 m spends about 0.5 s on the search)."""
+        start = lists.pop("start", None)
+        if start is None or sim.nbrs is None:
+            return False
+        fits = (start["dt"] == dt and start["generation"] == st.generation and start["n"] == st.n
+                and np.array_equal(start["v"], st["v"]) and np.array_equal(lists["x_built"], st["x"]))
+        if fits:  # the step's own phases at r* rebuild these from the step's lists
+            sim.nbrs_at_r_star = sim.near_at_r_star = None
+        return fits
+
+    def keep_start_lists(dt):
+        """measure_start's list, offered to the first step (_start_lists_still_fit)."""
+        lists["start"] = {"dt": dt, "generation": st.generation, "n": st.n, "v": st["v"].copy()}
+
+    sim.keep_start_lists = keep_start_lists
 
     def give_every_particle_the_common_skin():
         lists["skin"].fill(0.5 * lists["common"])

@@ -112,9 +112,10 @@ def _with_pair_counts(tmp_path, mps, monkeypatch, name):
     out = rundir.create_run_dir(tmp_path / name)
     summary = run_simulation(resolve_file(path, []), out, progress=False)
     assert summary["status"] == "completed" and summary["steps"] >= 30
-    # the first list is the one the first frame's free surface is measured on, before any step
-    assert len(counts) == 1 + summary["steps"] + summary["skin_rebuilds"]
-    return np.load(out / rundir.FINAL_STATE_FILE), summary, counts[1:]
+    # the first list is the one the first frame's free surface is measured on, before any
+    # step; the first step, from the same state with the same dt, takes it as its own
+    assert len(counts) == summary["steps"] + summary["skin_rebuilds"]
+    return np.load(out / rundir.FINAL_STATE_FILE), summary, counts
 
 
 def test_per_particle_skins_change_no_bit(tmp_path, mps, monkeypatch):
