@@ -1,5 +1,7 @@
 """What a run shows while it goes: a tqdm bar over simulated time on a terminal, else a
-status line every STATUS_EVERY_S of wall time with steps/s (overall and recent) and an ETA."""
+status line every STATUS_EVERY_S of wall time with steps/s (overall and recent) and an ETA
+at the recent rate (a 3D run from rest slows down as its flow develops: bend90 at the paper's
+l0 makes 0.34 steps/s from rest and 0.24 once the water runs, with shorter steps)."""
 from __future__ import annotations
 
 import math
@@ -37,7 +39,7 @@ class Progress:
         self._shown = t0
         self._t_rate, self._steps_rate = t0, 0
         self._last: tuple[float, int] | None = None
-        self._recent: deque[tuple[float, int]] = deque()  # (wall s, steps) of recent status lines
+        self._recent: deque[tuple[float, int, float]] = deque()  # (wall s, steps, t) of recent status lines
         if bar:
             from tqdm import tqdm
 
@@ -48,7 +50,7 @@ class Progress:
         """Measure rates from here (call after the first step, which compiles)."""
         self.wall0 = self._last_line = time.perf_counter()
         self._t_rate, self._steps_rate = t, steps
-        self._recent = deque([(self.wall0, steps)])
+        self._recent = deque([(self.wall0, steps, t)])
 
     def rates(self, t: float, steps: int) -> tuple[float, float]:
         """(steps per wall second, estimated wall seconds left)."""
@@ -57,15 +59,19 @@ class Progress:
         eta = (self.t1 - t) / sim_rate if sim_rate > 0 else math.inf
         return (steps - self._steps_rate) / el, eta
 
-    def recent_rate(self, now: float, steps: int) -> tuple[float, float]:
-        """(steps per wall second over about the last RECENT_S, the seconds it spans):
-        the average since the start hides a run that has sped up or slowed down."""
-        self._recent.append((now, steps))
+    def recent_rate(self, now: float, steps: int, t: float) -> tuple[float, float, float]:
+        """(steps per wall second over about the last RECENT_S, the seconds it spans, the
+        estimated wall seconds left at that window's rate of simulated time): the average
+        since the start hides a run that has sped up or slowed down."""
+        self._recent.append((now, steps, t))
         while len(self._recent) > 2 and now - self._recent[1][0] >= RECENT_S:
             self._recent.popleft()
-        w0, s0 = self._recent[0]
+        w0, s0, t_w0 = self._recent[0]
         span = now - w0
-        return ((steps - s0) / span if span > 0 else math.nan), span
+        if not span > 0:
+            return math.nan, span, math.inf
+        sim_rate = (t - t_w0) / span
+        return (steps - s0) / span, span, ((self.t1 - t) / sim_rate if sim_rate > 0 else math.inf)
 
     def update(self, t: float, steps: int) -> bool:
         """Advance; True when a status line was due (the caller may refresh files)."""
@@ -81,9 +87,11 @@ class Progress:
             self._last_line = now
             if self.bar is None:
                 sps, eta = self.rates(t, steps)
-                recent, span = self.recent_rate(now, steps)
+                recent, span, eta_recent = self.recent_rate(now, steps, t)
                 frac = (t - self.t0) / (self.t1 - self.t0)
-                now_part = f" ({_rate(recent)} in the last {span:.0f} s)" if now - self.wall0 > 1.5 * span else ""
+                now_part = ""
+                if now - self.wall0 > 1.5 * span:  # the window is not the whole run: say it and go by it
+                    now_part, eta = f" ({_rate(recent)} in the last {span:.0f} s)", eta_recent
                 print(f"mpsframe: t = {t:.4f} of {self.t1:.4f} s ({100 * frac:.1f}%), step {steps}, "
                       f"{_rate(sps)} steps/s{now_part}, ETA {_hms(eta)}", file=self.stream, flush=True)
             return True

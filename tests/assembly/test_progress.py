@@ -38,6 +38,38 @@ def test_status_line_gives_two_digits_of_a_rate_below_one_step_per_second(monkey
     assert "0.29 steps/s (0.25 in the last 60 s)" in last, last
 
 
+def _last_line_of_steps(monkeypatch, seconds, steps_in_second, dt):
+    """The same, with simulated time advancing dt (s) a step."""
+    clock = [0.0]
+    monkeypatch.setattr(progress_module.time, "perf_counter", lambda: clock[0])
+    buf = io.StringIO()
+    progress = Progress(0.0, 100.0, False, buf)
+    progress.start(0.0, 0)
+    steps = 0
+    for second in range(1, seconds + 1):
+        clock[0] = float(second)
+        steps += steps_in_second(second)
+        progress.update(steps * dt, steps)
+    return buf.getvalue().splitlines()
+
+
+def test_eta_goes_by_the_recent_rate_of_a_run_that_slowed_down(monkeypatch):
+    # 10 steps of 0.01 s a second for 200 s, then 1: t = 21 s of 100 at 300 s
+    lines = _last_line_of_steps(monkeypatch, 300, lambda s: 10 if s <= 200 else 1, 0.01)
+    # the last minute advanced 0.01 s of simulated time a second: 79 s left take 7,900 s;
+    # the average since the start (0.07 s a second) would say 1,129 s
+    assert "ETA 2:11:40" in lines[-1], lines[-1]
+    # while the window still spans the whole run, the ETA is the average's: at 10 s,
+    # 1 s of 100 done at 0.1 s a second
+    assert "ETA 0:16:30" in lines[0] and "in the last" not in lines[0], lines[0]
+
+
+def test_eta_of_a_steady_run_is_the_same_by_either_rate(monkeypatch):
+    lines = _last_line_of_steps(monkeypatch, 300, lambda s: 4, 0.01)
+    # 12 s of 100 done at 0.04 s a second: 2,200 s left
+    assert "ETA 0:36:40" in lines[-1] and "(4.0 in the last 60 s)" in lines[-1], lines[-1]
+
+
 def test_progress_bar_on_a_stream():
     buf = io.StringIO()
     bar = Progress(0.0, 1.0, True, buf)
