@@ -181,6 +181,19 @@ def test_check_counts_match_lattice(capsys, tiny_scene, overrides):
         assert text in out, text
 
 
+def test_check_prints_points_without_binary_noise(capsys, tmp_path, mps):
+    """A domain edge or gauge given as a sum (1.2 - 0.1 is 1.0999999999999999 in binary)
+    is printed as the number the user meant."""
+    scene = mps.tiny_scene_dict()
+    scene["scene"]["domain"]["max"] = [0.5, 1.2 - 0.1]
+    scene["scene"]["gauges"][0]["position"] = [0.1 + 0.2]
+    path = mps.write_scene(tmp_path / "sums.yaml", scene)
+    assert cli.main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "domain [0, 0] .. [0.5, 1.1] m" in out and "at [0.3] m" in out, out
+    assert "0000000" not in out and "9999999" not in out, out
+
+
 def test_stages_lists_all_builtins_with_parameters(capsys):
     assert cli.main(["stages"]) == 0
     out = capsys.readouterr().out

@@ -26,7 +26,8 @@ from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 
 
 def _point(p) -> str:
-    return "[" + ", ".join(f"{c:.6g}" for c in p) + "]"
+    """A point or box corner (m) without the binary noise of its sum (3.7875, not 3.7874999999999996)."""
+    return "[" + ", ".join(f"{c:.10g}" for c in p) + "]"
 
 
 def _fmt_params(params: BaseModel) -> str:
@@ -140,7 +141,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     l0 = num.l0
     counts = sim.particles.counts()
     lines = [f"config {source or '(in memory)'} is valid.", ""]
-    lines.append(f"scene      {sc.name}: {sc.dimension}D, domain {sc.domain.min} .. {sc.domain.max} m")
+    lines.append(f"scene      {sc.name}: {sc.dimension}D, domain {_point(sc.domain.min)} .. {_point(sc.domain.max)} m")
     buffer = f", inflow buffer {counts['inflow_buffer']}" if "inflow_buffer" in counts else ""
     lines.append(f"particles  fluid {counts['fluid']}, wall {counts['wall']}, dummy {counts['dummy']}{buffer}"
                  f" (total {sim.state.n}) on the lattice of l0 = {l0:g} m")
@@ -172,7 +173,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                      f"sampled every {cfg.run.gauge_interval:g} s")
         for g in sc.gauges:
             ref = f", reference {g.reference}" if g.reference else ""
-            lines.append(f"  {g.name:<12} at {g.position} m{ref}")
+            lines.append(f"  {g.name:<12} at {_point(g.position)} m{ref}")
     else:
         lines.append("gauges     none")
     if sc.sections:
