@@ -15,7 +15,7 @@ from numba.types import void
 
 from mpsframe.core.fields import FLUID
 from mpsframe.core.kernels import kernel_weight
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT, njit_on_first_call
 
 
 @njit(cache=True, inline="always")
@@ -33,7 +33,7 @@ def coordinate(x, i, a):
     return x[i, a] if a < x.shape[1] else 0.0
 
 
-@njit(void(F2, I64, I32, KIND, WEIGHT, F8, F1), cache=True, parallel=True)
+@njit_on_first_call(void(F2, I64, I32, KIND, WEIGHT, F8, F1), cache=True, parallel=True)
 def compute_number_density(x, nbr_start, nbr_index, kind, weight, re, out):
     """n_i = sum_j W(|r_j - r_i|) over all neighbours — SPEC eq. (5)."""
     re2 = re * re
@@ -47,7 +47,7 @@ def compute_number_density(x, nbr_start, nbr_index, kind, weight, re, out):
         out[i] = s
 
 
-@njit(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
+@njit_on_first_call(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
 def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, kind, weight, re, coef, out):
     """<lap u>_i = coef * sum_j (u_j - u_i) W, coef = 2D/(n0 lambda) — SPEC eq. (6).
 
@@ -72,7 +72,7 @@ def compute_laplacian_vector(x, u, ptype, nbr_start, nbr_index, kind, weight, re
             out[i, d] *= coef
 
 
-@njit(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F1), cache=True, parallel=True)
+@njit_on_first_call(void(F2, F2, I1, I64, I32, KIND, WEIGHT, F8, F8, F1), cache=True, parallel=True)
 def compute_divergence(x, u, ptype, nbr_start, nbr_index, kind, weight, re, coef, out):
     """<div u>_i = coef * sum_j (u_j - u_i).(r_j - r_i)/|r_ij|^2 W, coef = D/n0.
 
@@ -99,7 +99,7 @@ def compute_divergence(x, u, ptype, nbr_start, nbr_index, kind, weight, re, coef
         out[i] = coef * s
 
 
-@njit(void(F2, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
+@njit_on_first_call(void(F2, I64, I32, KIND, WEIGHT, F8, F8, F2), cache=True, parallel=True)
 def compute_asymmetry(x, nbr_start, nbr_index, kind, weight, re, coef, out):
     """F_i = coef * sum_j (r_i - r_j)/|r_ij| W, coef = D/n0 — SPEC eq. (15).
 

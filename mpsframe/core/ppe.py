@@ -28,7 +28,7 @@ from mpsframe.core.fields import FLUID
 from mpsframe.core.kernels import kernel_weight
 from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
 from mpsframe.core.operators import coordinate, distance2
-from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT
+from mpsframe.core.signatures import B, F1, F2, F8, I1, I32, I64, KIND, WEIGHT, njit_on_first_call
 
 # assemble_ppe_corrected: chunks of rows, each with its own scratch arrays
 ASSEMBLY_CHUNKS = 256
@@ -89,7 +89,7 @@ def add_coupling(x, v, ptype, normal, row_of, i, j, w, diag, b, pos, indices, da
     return diag, b, pos
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
+@njit_on_first_call(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, F1, F8, F8), cache=True, parallel=True)
 def assemble_ppe(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, kind, weight, re, coef, diag_extra, source, rho, g, dt, n0):
     """Build (indptr, indices, data, rhs) of M p = rhs (see module docstring)."""
     rows = particle_of_row.shape[0]
@@ -156,7 +156,7 @@ def _corrected_coupling(sep, k, w_lap, w_grad, qx, qy, qz, coef, coef_grad, rg2)
     return plain, corr
 
 
-@njit(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8, B), cache=True, parallel=True)
+@njit_on_first_call(Tuple((I64, I32, F1, F1))(F2, F2, I1, F2, I64, I64, I64, I32, KIND, WEIGHT, F8, F8, F8, F8, F8, F1, F8, F1, F8, F8, B), cache=True, parallel=True)
 def assemble_ppe_corrected(x, v, ptype, normal, row_of, particle_of_row, nbr_start, nbr_index, kind, weight, re, coef,
                            re_grad, coef_grad, diag_extra, source, rho, g, dt, n0, limited):
     """PPE with a first-order-consistent Laplacian: the weights of eq. (6) minus their

@@ -13,20 +13,20 @@ from __future__ import annotations
 
 import math
 
-from numba import njit, prange
+from numba import prange
 from numba.types import int64, void
 
 from mpsframe.core.boundary import lowest_pressure_seen, pressure_seen
 from mpsframe.core.fields import FLUID
 from mpsframe.core.kernels import kernel_weight
 from mpsframe.core.operators import distance2
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT, njit_on_first_call
 
 SUM_WITH_SELF = 0  # (P_i + P_j): eq. (4), antisymmetric between fluid pairs
 MINUS_LOWEST = 1  # (P_j - P_min,i): Koshizuka & Oka (1996), repulsive only
 
 
-@njit(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F2), cache=True, parallel=True)
+@njit_on_first_call(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F2), cache=True, parallel=True)
 def pairwise_pressure_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weight, re, coef, rho, g, dt,
                                reference, out):
     """grad P (Pa/m) of every fluid particle into ``out``; other rows are set to 0."""

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from numba import njit, prange
+from numba import prange
 from numba.types import int64, void
 from pydantic import Field
 
@@ -38,7 +38,7 @@ from mpsframe.core.fields import FLUID
 from mpsframe.core.operators import coordinate
 from mpsframe.core.kernels import kernel_weight
 from mpsframe.core.moments import ZERO_MOMENT, add_outer_product, solve_moment_system
-from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT
+from mpsframe.core.signatures import F1, F2, F8, I1, I32, I64, KIND, WEIGHT, njit_on_first_call
 from mpsframe.stages.base import BuildContext, Stage, StageParams
 from mpsframe.stages.registry import register
 
@@ -50,7 +50,7 @@ class CorrectedParams(StageParams):
     min_determinant: float = Field(0.05, ge=0, description="use no correction where det of the normalised moment matrix is below this^(D/2) (1)")
 
 
-@njit(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
+@njit_on_first_call(void(F2, F2, F1, I1, F2, I64, I32, KIND, WEIGHT, F8, F8, F8, F1, F8, int64, F8, F2), cache=True, parallel=True)
 def corrected_gradient(x, v, p, ptype, normal, nbr_start, nbr_index, kind, weight, re, coef, rho, g, dt, mode, min_det, out):
     re2 = re * re
     dim = x.shape[1]
