@@ -6,11 +6,14 @@ from __future__ import annotations
 
 import math
 import sys
+import textwrap
+import threading
 import time
 from collections import deque
 
 STATUS_EVERY_S = 10.0  # wall seconds between status lines / summary.json refreshes
 RECENT_S = 60.0  # wall seconds over which the status line's current rate is taken
+SLOW_START_S = 15.0  # wall seconds without a finished first step before the run says why
 
 
 def _rate(steps_per_s: float) -> str:
@@ -107,6 +110,34 @@ class Progress:
                 self.bar.set_postfix_str(self._postfix(*self._last), refresh=True)
             self.bar.close()
             self.bar = None
+
+
+class SlowStartNotice:
+    """One line on ``stream`` when the first step has not ended SLOW_START_S after the run
+    began: on a first run numba compiles the kernels, a minute or more in which the run
+    would otherwise print nothing (a warm start of bend90 at l0 = 0.02 m ends its first
+    step in about 8 s)."""
+
+    MESSAGE = ("mpsframe: still starting: on a first run on this machine numba compiles the kernels of "
+               "this scene's stages (a minute or two; later runs load them from its cache in seconds)")
+
+    def __init__(self, stream, after_s: float | None = None):
+        self._timer = threading.Timer(SLOW_START_S if after_s is None else after_s, self._say, args=(stream,))
+        self._timer.daemon = True
+        self._said = False
+
+    def _say(self, stream) -> None:
+        self._said = True
+        print(textwrap.fill(self.MESSAGE, width=100, break_long_words=False), file=stream, flush=True)
+
+    def start(self) -> "SlowStartNotice":
+        self._timer.start()
+        return self
+
+    def cancel(self) -> bool:
+        """Stop the timer (idempotent); True when the line was printed."""
+        self._timer.cancel()
+        return self._said
 
 
 def isatty(stream) -> bool:

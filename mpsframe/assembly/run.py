@@ -30,7 +30,7 @@ from mpsframe.assembly.memory import memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import OutputFailure, Outputs
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
-from mpsframe.assembly.progress import Progress, isatty
+from mpsframe.assembly.progress import Progress, SlowStartNotice, isatty
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.assembly.resume import ResumePoint, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
@@ -113,6 +113,8 @@ def run_simulation(
         sim = build_simulation(res)
         restore(sim, resume)
     rundir.write_config(run_dir, res.to_yaml())
+    # a refusal above is one paragraph; from here on a slow start says why (cancelled by the first step)
+    slow_start = SlowStartNotice(stream).start()
 
     outputs: Outputs | None = None
     status, message, reason = "failed", "", "error"
@@ -170,6 +172,7 @@ def run_simulation(
             step_start = None
             if first_step:
                 clock.first_step_end = time.perf_counter()
+                slow_start.cancel()
                 clock.first_step_phases = {k: v - timers_before.get(k, 0.0) for k, v in sim.timers.items()}
                 bar.start(sim.t, sim.step_index)  # rates and ETA without the first (compiling) step
             wall = time.perf_counter()
@@ -192,6 +195,7 @@ def run_simulation(
         else:
             status, reason, message = "failed", "error", f"{type(exc).__name__}: {exc}"
     finally:
+        slow_start.cancel()
         clock.loop_end = time.perf_counter()
         if bar is not None:
             bar.close()

@@ -3,6 +3,7 @@ rates and the tqdm bar."""
 from __future__ import annotations
 
 import io
+import time
 
 import mpsframe.assembly.progress as progress_module
 from mpsframe.assembly.progress import Progress
@@ -77,3 +78,43 @@ def test_progress_bar_on_a_stream():
     bar.update(0.5, 5)
     bar.close()
     assert "t=0.5000/1.0000 s" in buf.getvalue()
+
+
+def test_a_slow_start_says_why_once(monkeypatch, tmp_path, mps):
+    """A run whose first step has not ended SLOW_START_S after it began prints one line
+    saying that numba may be compiling; a start faster than that prints none."""
+    from mpsframe.assembly import rundir
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.assembly.run import run_simulation
+    from mpsframe.assembly.progress import SlowStartNotice
+
+    from mpsframe.assembly import run as run_module
+
+    build = run_module.build_simulation
+
+    def slow_build(res):  # a start that takes 0.3 s at least, as a compiling one takes a minute
+        time.sleep(0.3)
+        return build(res)
+
+    monkeypatch.setattr(run_module, "build_simulation", slow_build)
+    scene = mps.write_scene(tmp_path / "tiny.yaml")
+    for after_s, expected in ((0.05, 1), (600.0, 0)):
+        monkeypatch.setattr(progress_module, "SLOW_START_S", after_s)
+        buf = io.StringIO()
+        out = rundir.create_run_dir(tmp_path / f"after_{after_s:g}")
+        run_simulation(resolve_file(scene, []), out, progress=False, max_steps=2, stream=buf)
+        assert buf.getvalue().count("mpsframe: still starting: on a first run") == expected, buf.getvalue()
+        assert buf.getvalue().count("numba compiles the kernels") == expected
+
+
+def test_the_notice_is_not_printed_once_cancelled():
+    from mpsframe.assembly.progress import SlowStartNotice
+
+    buf = io.StringIO()
+    notice = SlowStartNotice(buf, after_s=0.05).start()
+    assert notice.cancel() is False
+    time.sleep(0.2)
+    assert buf.getvalue() == ""
+    said = SlowStartNotice(buf, after_s=0.0).start()
+    time.sleep(0.2)
+    assert said.cancel() is True and buf.getvalue().count("still starting") == 1
