@@ -152,7 +152,8 @@ def cmd_resume(args) -> int:
         if stop.is_set():
             print("mpsframe: interrupted before the run continued; nothing was changed", file=sys.stderr)
             return 128 + int(stop.signum)
-        print(f"mpsframe: continuing {out} from t = {point.t:.6g} s (step {point.step}) to {end:g} s",
+        killed = " (the run was killed: from its last checkpoint)" if point.previous.get("status") == "killed" else ""
+        print(f"mpsframe: continuing {out} from t = {point.t:.6g} s (step {point.step}){killed} to {end:g} s",
               file=sys.stderr, flush=True)
         summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
                                  startup_from_process_start=True, resume=point)

@@ -150,6 +150,14 @@ class Outputs:
         measure_pressures(st["x"], st["p"], st["type"], self.probe_points, self.probe_radius, ctx.rho, ctx.gravity, out)
         return out
 
+    def drain(self) -> None:
+        """Wait until every sink has written what it was given (before a checkpoint)."""
+        for host in self.opened:
+            try:
+                host.drain()
+            except Exception as exc:
+                raise OutputFailure(str(exc)) from exc
+
     def close(self, summary: dict) -> list[str]:
         """Close every opened sink (even after a failure); returns the error messages."""
         errors = []

@@ -1,7 +1,8 @@
 """Continue a stopped run from its run directory (``mpsframe resume RUN_DIR``).
 
 A run that was stopped (Ctrl-C, SIGTERM, ``max_steps``, a session ending) left
-``final_state.npz`` (t, step, x, v, p, type of the last completed step),
+``final_state.npz`` (t, step, x, v, p, type of the last completed step); a run that was
+killed left the one of its last checkpoint (``run.checkpoint_every_wall_s``),
 ``summary.json`` and ``config.resolved.yaml``.  That is the whole state the next step
 reads: neighbours, number densities, the free surface and the PPE are recomputed
 from x and v each step, and p is only the solver's first guess.  The walls are
@@ -12,6 +13,8 @@ same gauge series and snapshot index, so the run directory reads as one record.
 """
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -60,14 +63,50 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
             if "inflow" in data.files:
                 arrays["inflow"] = np.array(data["inflow"])
             t, step = float(data["t"]), int(data["step"])
+            # a run killed after a checkpoint: summary.json went on past the saved state,
+            # whose own summary (the counts, the inflows' travel) is the one to continue from
+            if previous.get("steps") != step and "summary" in data.files:
+                previous = json.loads(str(data["summary"]))
     except (ValueError, KeyError, OSError) as exc:
         raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE} or {rundir.SUMMARY_FILE} "
                           f"is unreadable ({exc}).") from None
+    if previous.get("status") == "running":
+        if _alive(previous.get("pid")):
+            raise ResumeError(f"cannot resume {run_dir}: it is still running (process {previous['pid']}); stop it "
+                              "first (Ctrl-C or SIGTERM saves its state) or wait for it to end.")
+        previous = _as_killed(previous)
     if previous.get("status") == "failed" and not changes:
         raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); unchanged, "
                           "its state would fail again. Continue it with a change (--set KEY=VALUE, e.g. "
                           "scene.domain.remove_outside=true) or start it anew with 'mpsframe run'.")
     return ResumePoint(run_dir, t, step, arrays, previous, tuple(changes))
+
+
+def _alive(pid) -> bool:
+    """Whether process ``pid`` is an mpsframe run on this machine (Linux /proc; elsewhere
+    whether it exists at all)."""
+    if not isinstance(pid, int) or pid <= 0 or pid == os.getpid():
+        return False
+    cmdline = Path(f"/proc/{pid}/cmdline")
+    if Path("/proc/self").exists():
+        try:
+            return b"mpsframe" in cmdline.read_bytes()
+        except OSError:
+            return False
+    try:
+        os.kill(pid, 0)
+    except (OSError, ValueError):
+        return False
+    return True
+
+
+def _as_killed(previous: dict[str, Any]) -> dict[str, Any]:
+    """The summary of a run that ended without writing its end (killed): said so in it and
+    in its last segment, which the continued run's summary keeps."""
+    segments = [dict(sg) for sg in previous.get("segments") or []]
+    if segments:
+        segments[-1]["status"] = "killed"
+    return {**previous, "status": "killed", "stop_reason": "killed", "segments": segments or previous.get("segments")}
 
 
 def restore(sim: Simulation, point: ResumePoint) -> None:

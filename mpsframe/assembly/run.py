@@ -72,6 +72,17 @@ class StepStart:
         sim.entered, sim.travel, sim.entry_rows = dict(self.entered), dict(self.travel), dict(self.entry_rows)
 
 
+def _checkpoint(sim: Simulation, res: Resolved, clock: RunClock, outputs: Outputs, run_dir: Path) -> None:
+    """Save the resumable state with the summary that belongs to it, once the sinks have
+    written every frame up to it: a run killed later (out of memory, a machine going
+    down) is continued from here by ``mpsframe resume``, and the series it wrote after
+    this state are cut back to it (sinks/base.py: open_csv_series)."""
+    outputs.drain()
+    summary = make_summary("running", "", res, sim, clock, outputs, run_dir, "running")
+    rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
+    rundir.write_summary(run_dir, summary)
+
+
 # -- the loop ----------------------------------------------------------------------------------------
 def run_simulation(
     res: Resolved,
@@ -148,6 +159,8 @@ def run_simulation(
         else:  # the frame at the saved state was the stopped run's last one
             outputs.skip_until(sim.t, sim.step_index)
         bar = Progress(sim.t, t_end, progress and cfg.run.progress and isatty(stream), stream)
+        checkpoint_every = cfg.run.checkpoint_every_wall_s
+        last_checkpoint = time.perf_counter()
         while True:
             if sim.t >= t_end - eps:
                 status, reason = "completed", "end_time"
@@ -181,6 +194,9 @@ def run_simulation(
                 on_step(sim)
             if bar.update(sim.t, sim.step_index):
                 rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
+            if checkpoint_every is not None and wall - last_checkpoint >= checkpoint_every:
+                _checkpoint(sim, res, clock, outputs, run_dir)
+                last_checkpoint = time.perf_counter()
         outputs.emit(time.perf_counter(), final=True)
     except StepFailure as exc:
         status, reason, message = "failed", "step_failure", failure_message(sim, exc)
@@ -199,9 +215,9 @@ def run_simulation(
         clock.loop_end = time.perf_counter()
         if bar is not None:
             bar.close()
-    if sim is not None:
-        rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays)
     summary = make_summary(status, message, res, sim, clock, outputs, run_dir, reason)
+    if sim is not None:
+        rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
     if outputs is not None:
         errors = outputs.close(summary)
         if errors and status != "failed":

@@ -112,18 +112,26 @@ def write_summary(run_dir: Path, summary: Mapping[str, Any]) -> Path:
     return path
 
 
-def write_state_npz(path: Path, t: float, step: int, arrays: Mapping[str, np.ndarray]) -> Path:
+def write_state_npz(path: Path, t: float, step: int, arrays: Mapping[str, np.ndarray],
+                    summary: Mapping[str, Any] | None = None) -> Path:
     """An npz with keys t (s), step, and the state arrays present of x, v, p, type, surface,
-    inflow (the buffer particles of a scene with inflows)."""
+    inflow (the buffer particles of a scene with inflows); with ``summary``, also that
+    summary as JSON text (key ``summary``), the one that belongs to this state."""
     path = Path(path)
     data = {k: arrays[k] for k in STATE_KEYS if k in arrays}
+    if summary is not None:
+        data["summary"] = np.array(json.dumps(_json_safe(summary)))
     with open_atomic(path, "wb", fsync=True) as fh:
         np.savez(fh, t=np.float64(t), step=np.int64(step), **data)
     return path
 
 
-def write_final_state(run_dir: Path, t: float, step: int, arrays: Mapping[str, np.ndarray]) -> Path:
-    return write_state_npz(Path(run_dir) / FINAL_STATE_FILE, t, step, arrays)
+def write_final_state(run_dir: Path, t: float, step: int, arrays: Mapping[str, np.ndarray],
+                      summary: Mapping[str, Any] | None = None) -> Path:
+    """The resumable state: written when a run ends and at its checkpoints
+    (run.checkpoint_every_wall_s); a checkpoint carries its own summary, since summary.json
+    moves on every STATUS_EVERY_S while the state stays as saved."""
+    return write_state_npz(Path(run_dir) / FINAL_STATE_FILE, t, step, arrays, summary)
 
 
 def read_summary(run_dir: Path) -> dict[str, Any]:

@@ -150,6 +150,7 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
         "sinks": outputs.stats() if outputs else {},
         "stages": {kind: st.name for kind, st in res.stages.items()},
         "machine": machine_info(),
+        "pid": os.getpid(),  # of the process that wrote it: a "running" run is refused by resume while it lives
         "segments": earlier + [segment],
     }
 

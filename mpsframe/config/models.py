@@ -534,6 +534,9 @@ class Run(Strict):
     gauge_interval: float = Field(0.01, gt=0, description="gauge sampling interval of simulated time, s")
     max_steps: int | None = Field(None, gt=0, description="stop after this many steps")
     progress: bool = Field(True, description="show a progress bar")
+    checkpoint_every_wall_s: float | None = Field(
+        600.0, gt=0, description="wall seconds between saves of the resumable state (final_state.npz) while the "
+        "run goes, so that a killed run can be continued with 'mpsframe resume'; null: saved only when the run ends")
 
     @model_validator(mode="after")
     def _order(self):

@@ -253,17 +253,19 @@ class SinkHost:
 
         while True:
             item = self._queue.get()
-            if item is _STOP:
-                return
-            if self._error is not None:
-                continue
             try:
+                if item is _STOP:
+                    return
+                if self._error is not None:
+                    continue
                 t0 = time.perf_counter()
                 self.sink.write(item)
                 self.write_time_s += time.perf_counter() - t0
                 self.written += 1
             except BaseException as exc:  # re-raised on the solver thread
                 self._error = exc
+            finally:
+                self._queue.task_done()
 
     def raise_if_failed(self) -> None:
         if self._error is not None:
@@ -280,10 +282,18 @@ class SinkHost:
                 except queue.Full:
                     try:
                         self._queue.get_nowait()
+                        self._queue.task_done()
                         self.dropped += 1
                     except queue.Empty:
                         pass
         self._queue.put(frame)
+
+    def drain(self) -> None:
+        """Wait until the worker has written every frame submitted so far (a checkpoint of
+        the state must not be ahead of what the sinks hold on disk)."""
+        if self._thread is not None:
+            self._queue.join()
+        self.raise_if_failed()
 
     def close(self, summary: Mapping[str, Any] | None) -> None:
         if self._thread is not None:
@@ -325,10 +335,12 @@ def open_csv_series(path: Path, header: str, t_column: int, resumed_at: float | 
         fh = open(path, "w", encoding="utf-8", newline="")
         fh.write(header + "\n")
         return fh
-    lines = path.read_text(encoding="utf-8").splitlines()
-    if not lines or lines[0] != header:
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    whole = lines[:-1] if lines and not text.endswith("\n") else lines  # a row cut short by a killed process
+    if not whole or whole[0] != header:
         raise ValueError(f"{path} does not start with the header '{header}'; it is not this run's series")
-    kept = lines[:1] + [ln for ln in lines[1:] if ln and float(ln.split(",")[t_column]) <= resumed_at + eps]
+    kept = whole[:1] + [ln for ln in whole[1:] if ln and float(ln.split(",")[t_column]) <= resumed_at + eps]
     if len(kept) != len(lines):
         write_text_atomic(path, "\n".join(kept) + "\n")
     return open(path, "a", encoding="utf-8", newline="")

@@ -100,7 +100,8 @@ def test_tiny_run_writes_every_file(tmp_path, mps):
             assert z["surface"][fluid][top].all() and not z["surface"][fluid][y < y.max() - 2.5 * res.config.numerics.l0].any()
             assert np.median(z["n"][fluid][~z["surface"][fluid]]) == pytest.approx(n0, rel=0.01)
     with np.load(out / "final_state.npz") as z:
-        assert set(z.files) == NPZ_KEYS
+        assert set(z.files) == NPZ_KEYS | {"summary"}  # the summary that belongs to this state
+        assert json.loads(str(z["summary"]))["steps"] == summary["steps"]
         assert int(z["step"]) == summary["steps"] and float(z["t"]) == pytest.approx(0.01)
     # summary.json: the documented keys, matching what the run returned
     js = json.loads((out / "summary.json").read_text())
