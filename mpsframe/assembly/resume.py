@@ -52,6 +52,15 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise ResumeError(f"cannot resume {run_dir}: no such run directory.")
+    if (run_dir / rundir.SUMMARY_FILE).is_file() and not (run_dir / rundir.FINAL_STATE_FILE).is_file():
+        try:
+            status = rundir.read_summary(run_dir).get("status")
+        except (ValueError, OSError):
+            status = None
+        if status == "running":  # killed (or still going) before its first checkpoint
+            raise ResumeError(f"cannot resume {run_dir}: it has no {rundir.FINAL_STATE_FILE} yet; the run was killed, "
+                              "or is still going, before its first checkpoint (run.checkpoint_every_wall_s), so there "
+                              "is no state to continue from. Start it anew with 'mpsframe run'.")
     for name in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE):
         if not (run_dir / name).is_file():
             raise ResumeError(f"cannot resume {run_dir}: it has no {name} (only a run directory written by "

@@ -110,3 +110,13 @@ def test_checkpoints_can_be_switched_off(mps, tmp_path):
     assert res.config.run.checkpoint_every_wall_s is None
     with pytest.raises(Exception, match="checkpoint_every_wall_s"):
         resolve_file(mps.write_scene(tmp_path / "zero.yaml", mps.tiny_scene_dict(run={"checkpoint_every_wall_s": 0})))
+
+
+def test_a_run_killed_before_its_first_checkpoint_says_so(mps, tmp_path):
+    out = tmp_path / "early"
+    out.mkdir()
+    rundir.write_summary(out, {"status": "running", "steps": 3})
+    (out / rundir.CONFIG_FILE).write_text("scene: {}\n")
+    r = mps.run_cli("resume", out)
+    assert r.returncode == 2
+    assert "before its first checkpoint" in mps.assert_one_paragraph_error(r.stderr)
