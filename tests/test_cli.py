@@ -177,7 +177,7 @@ def test_check_counts_match_lattice(capsys, tiny_scene, overrides):
     assert int(m[4]) == sum(c.values())
     for text in ("is valid", "n0 = ", "n0_lap = ", "lambda = ", "dt = 0.002 s",
                  "phases", "neighbours -> ", "ppe_solve", "gauges", "mid", "gauges_csv (added", "memory",
-                 "MiB", "kernel       "):
+                 "MiB", "kernel       ", "state      final_state.npz (about ", "every 600 s of wall time"):
         assert text in out, text
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
+from mpsframe.assembly import rundir
 from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, memory_estimate, memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
@@ -200,6 +201,11 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append(f"  {s.name:<14} {schedule_text(s.params, gi)}; {_fmt_params(s.params)}   [{SINKS.origin_of(s.name)}]")
     if not res.sinks and not sc.gauges and not sc.sections and not sc.inflows:
         lines.append("  none (only config.resolved.yaml, final_state.npz and summary.json are written)")
+    every = res.config.run.checkpoint_every_wall_s
+    state_mib = sum(sim.state[k].nbytes for k in rundir.STATE_KEYS if k in sim.state) / MIB
+    lines.append(f"state      {rundir.FINAL_STATE_FILE} (about {state_mib:.3g} MiB) when the run ends"
+                 + (f" and every {every:g} s of wall time, for 'mpsframe resume' after a kill "
+                    "(run.checkpoint_every_wall_s)" if every is not None else " (run.checkpoint_every_wall_s: null)"))
     lines.append("")
     mem = memory_estimate(sim)
     lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB, plus about {RUNTIME_BASELINE_MIB} MiB for Python and "
