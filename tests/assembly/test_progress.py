@@ -9,9 +9,10 @@ import mpsframe.assembly.progress as progress_module
 from mpsframe.assembly.progress import Progress
 
 
-def _last_status_line(monkeypatch, seconds, steps_in_second, t_per_second):
-    """The last status line of a run without a terminal whose clock is faked: it makes
-    ``steps_in_second(s)`` steps in second s, for ``seconds`` seconds."""
+def _status_lines(monkeypatch, seconds, steps_in_second, sim_time):
+    """The status lines of a run without a terminal whose clock is faked: it makes
+    ``steps_in_second(s)`` steps in second s, for ``seconds`` seconds, and has reached
+    ``sim_time(second, steps)`` of simulated time (s) by then."""
     clock = [0.0]
     monkeypatch.setattr(progress_module.time, "perf_counter", lambda: clock[0])
     buf = io.StringIO()
@@ -21,8 +22,13 @@ def _last_status_line(monkeypatch, seconds, steps_in_second, t_per_second):
     for second in range(1, seconds + 1):
         clock[0] = float(second)
         steps += steps_in_second(second)
-        progress.update(second * t_per_second, steps)
-    return buf.getvalue().splitlines()[-1]
+        progress.update(sim_time(second, steps), steps)
+    return buf.getvalue().splitlines()
+
+
+def _last_status_line(monkeypatch, seconds, steps_in_second, t_per_second):
+    """The last line, with simulated time advancing t_per_second (s) a wall second."""
+    return _status_lines(monkeypatch, seconds, steps_in_second, lambda second, steps: second * t_per_second)[-1]
 
 
 def test_status_line_shows_the_recent_rate_of_a_run_that_slowed_down(monkeypatch):
@@ -39,24 +45,14 @@ def test_status_line_gives_two_digits_of_a_rate_below_one_step_per_second(monkey
     assert "0.29 steps/s (0.25 in the last 60 s)" in last, last
 
 
-def _last_line_of_steps(monkeypatch, seconds, steps_in_second, dt):
-    """The same, with simulated time advancing dt (s) a step."""
-    clock = [0.0]
-    monkeypatch.setattr(progress_module.time, "perf_counter", lambda: clock[0])
-    buf = io.StringIO()
-    progress = Progress(0.0, 100.0, False, buf)
-    progress.start(0.0, 0)
-    steps = 0
-    for second in range(1, seconds + 1):
-        clock[0] = float(second)
-        steps += steps_in_second(second)
-        progress.update(steps * dt, steps)
-    return buf.getvalue().splitlines()
+def _lines_of_steps(monkeypatch, seconds, steps_in_second, dt):
+    """The lines, with simulated time advancing dt (s) a step."""
+    return _status_lines(monkeypatch, seconds, steps_in_second, lambda second, steps: steps * dt)
 
 
 def test_eta_goes_by_the_recent_rate_of_a_run_that_slowed_down(monkeypatch):
     # 10 steps of 0.01 s a second for 200 s, then 1: t = 21 s of 100 at 300 s
-    lines = _last_line_of_steps(monkeypatch, 300, lambda s: 10 if s <= 200 else 1, 0.01)
+    lines = _lines_of_steps(monkeypatch, 300, lambda s: 10 if s <= 200 else 1, 0.01)
     # the last minute advanced 0.01 s of simulated time a second: 79 s left take 7,900 s;
     # the average since the start (0.07 s a second) would say 1,129 s
     assert "ETA 2:11:40" in lines[-1], lines[-1]
@@ -66,7 +62,7 @@ def test_eta_goes_by_the_recent_rate_of_a_run_that_slowed_down(monkeypatch):
 
 
 def test_eta_of_a_steady_run_is_the_same_by_either_rate(monkeypatch):
-    lines = _last_line_of_steps(monkeypatch, 300, lambda s: 4, 0.01)
+    lines = _lines_of_steps(monkeypatch, 300, lambda s: 4, 0.01)
     # 12 s of 100 done at 0.04 s a second: 2,200 s left
     assert "ETA 0:36:40" in lines[-1] and "(4.0 in the last 60 s)" in lines[-1], lines[-1]
 
