@@ -127,8 +127,12 @@ class SlowStartNotice:
         self._said = False
 
     def _say(self, stream) -> None:
+        from tqdm import tqdm
+
         self._said = True
-        print(textwrap.fill(self.MESSAGE, width=100, break_long_words=False), file=stream, flush=True)
+        # tqdm.write clears and redraws a bar on the stream (the first step runs under it)
+        tqdm.write(textwrap.fill(self.MESSAGE, width=100, break_long_words=False), file=stream)
+        stream.flush()
 
     def start(self) -> "SlowStartNotice":
         self._timer.start()
