@@ -14,7 +14,6 @@ same gauge series and snapshot index, so the run directory reads as one record.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from mpsframe.assembly.inflows import entered_by_layers
 from mpsframe.assembly.pipeline import Simulation, SolverStats
 from mpsframe.core.fields import allocate
 from mpsframe.geometry.inflow import travelled_by
+from mpsframe.processes import is_mpsframe_process
 
 
 class ResumeError(rundir.RunDirError):
@@ -80,7 +80,7 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
         raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE} or {rundir.SUMMARY_FILE} "
                           f"is unreadable ({exc}).") from None
     if previous.get("status") == "running":
-        if _alive(previous.get("pid")):
+        if is_mpsframe_process(previous.get("pid")):
             raise ResumeError(f"cannot resume {run_dir}: it is still running (process {previous['pid']}); stop it "
                               "first (Ctrl-C or SIGTERM saves its state) or wait for it to end.")
         previous = _as_killed(previous)
@@ -89,24 +89,6 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
                           "its state would fail again. Continue it with a change (--set KEY=VALUE, e.g. "
                           "scene.domain.remove_outside=true) or start it anew with 'mpsframe run'.")
     return ResumePoint(run_dir, t, step, arrays, previous, tuple(changes))
-
-
-def _alive(pid) -> bool:
-    """Whether process ``pid`` is an mpsframe run on this machine (Linux /proc; elsewhere
-    whether it exists at all)."""
-    if not isinstance(pid, int) or pid <= 0 or pid == os.getpid():
-        return False
-    cmdline = Path(f"/proc/{pid}/cmdline")
-    if Path("/proc/self").exists():
-        try:
-            return b"mpsframe" in cmdline.read_bytes()
-        except OSError:
-            return False
-    try:
-        os.kill(pid, 0)
-    except (OSError, ValueError):
-        return False
-    return True
 
 
 def _as_killed(previous: dict[str, Any]) -> dict[str, Any]:

@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from mpsframe.config import ConfigError, apply_overrides
 from mpsframe.config.report import ReportConfig
+from mpsframe.processes import is_mpsframe_process
 from mpsframe.sinks.discharge_csv import discharge_columns
 from mpsframe.sinks.gauge_velocity_csv import velocity_columns
 from mpsframe.sinks.pressures_csv import pressure_columns
@@ -337,6 +338,10 @@ def _read_status(path: Path, config: dict, gauge_t, snaps) -> RunStatus:
         note = f"status '{status}', simulated to t = {_fmt(t_reached)} s of end_time {_fmt(end)} s."
     else:
         note = f"status '{status}', simulated to t = {_fmt(t_reached)} s."
+    if status == "running":  # nothing wrote the run's end: killed, or still going
+        pid = summary.get("pid")
+        note += (f" Process {pid} is still running it." if is_mpsframe_process(pid) else
+                 " No process is running it: it was killed ('mpsframe resume' continues it from its last checkpoint).")
     entered = summary.get("injected_particles") or 0
     if entered:
         note += f" {int(entered)} fluid particle(s) entered through the inflows."

@@ -215,3 +215,26 @@ def test_arrivals_rescored_at_further_thresholds(run2d, gauge_shift_s, tmp_path)
     plain = make_report(run2d, out_dir=tmp_path / "plain", log=lambda m: None)
     assert plain.arrival_at_threshold == {} and not (tmp_path / "plain" / "arrival_thresholds.csv").exists()
     assert "## Arrival at other thresholds" not in (tmp_path / "plain" / "metrics.md").read_text()
+
+
+def test_a_running_record_says_whether_its_process_is_alive(run2d_stopped):
+    """summary.json says 'running' both while a run goes and after it was killed; the
+    report tells the two apart by the pid it records (mpsframe/processes.py)."""
+    import json
+    import subprocess
+    import sys
+
+    from mpsframe.report.rundir import open_run_dir
+
+    summary = {**json.loads((run2d_stopped / "summary.json").read_text()), "status": "running"}
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # its pid no longer runs
+    going = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "mpsframe"])
+    try:
+        for pid, says in ((gone.pid, "it was killed"), (going.pid, f"Process {going.pid} is still running it")):
+            (run2d_stopped / "summary.json").write_text(json.dumps({**summary, "pid": pid}))
+            status = open_run_dir(run2d_stopped).status
+            assert status.partial and status.status == "running" and says in status.note, status.note
+    finally:
+        going.kill()
+        going.wait()
