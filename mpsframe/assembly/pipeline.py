@@ -336,7 +336,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         start = lists.pop("start", None)
         if start is None or sim.nbrs is None:
             return False
-        fits = (start["dt"] == dt and start["generation"] == st.generation and start["n"] == st.n
+        # the generation changes with every particle removed or added (ParticleState.keep/append)
+        fits = (start["dt"] == dt and start["generation"] == st.generation
                 and np.array_equal(start["v"], st["v"]) and np.array_equal(lists["x_built"], st["x"]))
         if fits:  # the step's own phases at r* rebuild these from the step's lists
             sim.nbrs_at_r_star = sim.near_at_r_star = None
@@ -344,7 +345,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
 
     def keep_start_lists(dt):
         """measure_start's list, offered to the first step (_start_lists_still_fit)."""
-        lists["start"] = {"dt": dt, "generation": st.generation, "n": st.n, "v": st["v"].copy()}
+        lists["start"] = {"dt": dt, "generation": st.generation, "v": st["v"].copy()}
 
     sim.keep_start_lists = keep_start_lists
 
