@@ -77,7 +77,7 @@ def test_drain_waits_for_every_submitted_frame(tmp_path):
             self.seen.append(frame)
 
         def close(self, summary):
-            pass
+            self.closed = True
 
     host = SinkHost(Slow(SinkParams()), ScheduleClock(Schedule()))
     host.open(S.run_info(tmp_path, 2, 10))
@@ -87,3 +87,4 @@ def test_drain_waits_for_every_submitted_frame(tmp_path):
     host.drain()
     assert host.written == len(host.sink.seen) and host.written + host.dropped == 6
     host.close(None)
+    assert host.sink.closed
