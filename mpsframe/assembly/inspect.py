@@ -380,5 +380,6 @@ def summary_table(summary: Mapping[str, Any]) -> str:
             where = ", ".join(st.get("outputs") or []) or "-"
             lines.append(f"    {label:<{width}}{st['written']} written, {st['dropped']} dropped, "
                          f"{st['write_time_s']:.3g} s writing -> {where}")
+            lines.extend(f"    {'':<{width}}{note}" for note in st.get("notes") or [])
     lines.append(f"  files         {summary['run_dir']}")
     return "\n".join(lines)

@@ -172,11 +172,13 @@ class Outputs:
         out = {}
         for label, host in zip(self.labels, self.hosts):
             try:
-                files = host.sink.describe_outputs()
+                files, notes = host.sink.describe_outputs(), host.sink.notes()
             except Exception:
-                files = []
+                files, notes = [], []
             out[label] = {"type": host.sink.name, "written": host.written, "dropped": host.dropped,
                           "write_time_s": host.write_time_s, "outputs": list(files)}
+            if notes:
+                out[label]["notes"] = list(notes)
         return out
 
 

@@ -38,7 +38,7 @@ import math
 import queue
 import threading
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, ClassVar, Mapping
@@ -118,6 +118,12 @@ class RunInfo:
             path = path.with_name(f"{path.stem}.seg{self.segment}{path.suffix}")
         return path
 
+    def earlier_output_paths(self, filename: str) -> list[Path]:
+        """The files of ``filename`` that the earlier segments of a continued run wrote
+        (those that exist), oldest first."""
+        paths = [replace(self, segment=k).output_path(filename) for k in range(self.segment)]
+        return [p for p in paths if p.is_file()]
+
 
 class Schedule(BaseModel):
     """When a sink is due: every ``every_s`` of simulated time, every ``every_steps``
@@ -179,8 +185,18 @@ class Sink(ABC):
         """Flush and close. ``summary`` is the run summary (None when the run failed
         before one existed). Must be safe to call after a partial run."""
 
+    def flush(self) -> None:
+        """Put everything written so far into the sink's files, so that a process killed
+        after this keeps it (a checkpoint of the run's state is taken after it).  Sinks
+        that write each frame through need nothing here."""
+
     def describe_outputs(self) -> list[str]:
         """Paths or endpoints this sink wrote to, for the end-of-run message."""
+        return []
+
+    def notes(self) -> list[str]:
+        """What the sink did to files it found, for the summary and the end-of-run message
+        (e.g. an earlier segment's recording cut back at a resume)."""
         return []
 
 
@@ -289,11 +305,16 @@ class SinkHost:
         self._queue.put(frame)
 
     def drain(self) -> None:
-        """Wait until the worker has written every frame submitted so far (a checkpoint of
-        the state must not be ahead of what the sinks hold on disk)."""
+        """Wait until the worker has written every frame submitted so far and the sink has
+        put it in its files (a checkpoint of the state must not be ahead of what the sinks
+        hold on disk).  The worker is idle then, so the sink is flushed from this thread."""
         if self._thread is not None:
             self._queue.join()
         self.raise_if_failed()
+        try:
+            self.sink.flush()
+        except Exception as exc:
+            raise SinkError(f"output '{self.sink.name}' failed: {exc}") from exc
 
     def close(self, summary: Mapping[str, Any] | None) -> None:
         if self._thread is not None:

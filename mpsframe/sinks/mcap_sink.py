@@ -16,6 +16,14 @@ killed run leaves a file whose complete chunks a linear reader still decodes
 and ends with ``EndOfFile`` at the cut).  Header, schemas-to-be, the resolved config
 and the run info are written first; the run summary arrives at ``close``.
 
+A continued run (``mpsframe resume``) records into ``run.seg<k>.mcap`` and first cuts
+the earlier segments' files back to the simulated time it resumes from
+(:func:`cut_after`), as the CSV series are: a run killed after its last checkpoint
+recorded frames past it, which the continuation records again.  The cut file is
+rewritten whole, with its index and an ``mpsframe.cut`` metadata record; a file with
+nothing past that time is left as it is.  Recordings on the ``wall`` time base carry no
+simulated time to cut by and are left as they are.
+
 Metadata records: ``mpsframe.run`` (dim, particle counts, gauge names and positions,
 section names, topics, time base, gauge references and, with ``gauge_velocity``,
 velocity references as JSON), ``mpsframe.config`` (``json``: the resolved config) and
@@ -30,6 +38,7 @@ import importlib.util
 import json
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Iterator, Literal, Mapping
 
@@ -97,6 +106,7 @@ class McapSink(Sink):
         self._f = None
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
+        self.cuts: list[Cut] = []  # what open() cut from the earlier segments' files
         self.counts: dict[str, int] = {"gauges": 0, "particles": 0, "clock": 0, **dict.fromkeys(self.measured_fields, 0)}
 
     @classmethod
@@ -116,6 +126,7 @@ class McapSink(Sink):
         self.path = run.output_path(p.filename)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         comp = {"none": CompressionType.NONE, "lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}[p.compression]
+        self.cuts = self._cut_earlier_segments(run, comp)
         self._f = open(self.path, "wb")
         try:
             self._writer = Writer(self._f, chunk_size=int(p.chunk_size_mb * 2**20), compression=comp)
@@ -153,6 +164,18 @@ class McapSink(Sink):
         self._f.flush()
         self._last_pos = self._f.tell()
         self._last_chunk_wall = time.monotonic()
+
+    def _cut_earlier_segments(self, run: RunInfo, compression) -> list["Cut"]:
+        """In a continued run, drop what the earlier segments' files hold past ``resumed_at``."""
+        p = self.params
+        if run.resumed_at is None or p.log_time != "sim":
+            return []
+        cuts = [cut_after(path, run.resumed_at, chunk_size=int(p.chunk_size_mb * 2**20), compression=compression)
+                for path in run.earlier_output_paths(p.filename)]
+        return [c for c in cuts if c.rewritten]
+
+    def notes(self) -> list[str]:
+        return [c.describe() for c in self.cuts]
 
     def _log_time(self, t: float) -> int:
         return rm.time_ns(t) if self.params.log_time == "sim" else time.time_ns()
@@ -193,6 +216,19 @@ class McapSink(Sink):
             self._last_pos = self._f.tell()
             self._last_chunk_wall = now
 
+    def flush(self) -> None:
+        """Close the open chunk and put it on disk (fsync with ``fsync``)."""
+        if self._writer is None:
+            return
+        inner = getattr(self._writer, "_writer", None)  # mcap.writer.Writer inside mcap_ros2's
+        if inner is not None:
+            inner.flush()
+        self._f.flush()
+        if self.params.fsync:
+            os.fsync(self._f.fileno())
+        self._last_pos = self._f.tell()
+        self._last_chunk_wall = time.monotonic()
+
     def close(self, summary: Mapping[str, Any] | None) -> None:
         if self._writer is None:
             return
@@ -213,6 +249,92 @@ class McapSink(Sink):
 # -- reading back (replay, export, tests) ---------------------------------------------
 class RecordingError(Exception):
     """A recording is missing, not an MCAP file, or unreadable; the message says which."""
+
+
+@dataclass(frozen=True)
+class Cut:
+    """What :func:`cut_after` did to one recording."""
+
+    path: Path
+    t: float  # s, the simulated time kept up to
+    kept: int  # messages
+    dropped: int  # messages logged after t
+    was_complete: bool  # the file had its summary (False: a killed writer's file)
+    rewritten: bool
+
+    def describe(self) -> str:
+        state = "" if self.was_complete else " (it was cut short by a kill; now indexed)"
+        return (f"{self.path.name} cut back to t = {self.t:.6g} s, where this run resumed: "
+                f"{self.dropped} messages recorded after it dropped, {self.kept} kept{state}")
+
+
+def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=None, eps_ns: int = 1) -> Cut:
+    """Rewrite the recording ``path`` without the messages logged after ``t`` (s, the
+    ``sim`` time base), keeping its schemas, channels, metadata and attachments, and add
+    an ``mpsframe.cut`` metadata record.  A complete file with nothing after ``t`` is left
+    untouched; a truncated one (killed writer) is rewritten up to its last complete
+    record, with an index.  The new file replaces the old in one step."""
+    require_mcap()
+    from mcap.exceptions import McapError
+    from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
+    from mcap.stream_reader import StreamReader
+    from mcap.writer import CompressionType, Writer
+
+    path = check_recording(path)
+    limit = rm.time_ns(t) + eps_ns
+    with open(path, "rb") as fh:
+        complete = _has_summary(fh)
+        if complete:
+            from mcap.reader import SeekingReader
+
+            stats = SeekingReader(fh).get_summary().statistics
+            fh.seek(0)
+            if stats is not None and stats.message_end_time <= limit:
+                return Cut(path, t, stats.message_count, 0, True, False)
+        tmp = path.with_name(path.name + ".tmp")
+        kept = dropped = 0
+        try:
+            with open(tmp, "wb") as out:
+                writer = Writer(out, chunk_size=chunk_size,
+                                compression=CompressionType.NONE if compression is None else compression)
+                schemas: dict[int, int] = {}
+                channels: dict[int, int] = {}
+                started = False
+                try:
+                    for rec in StreamReader(fh).records:
+                        if isinstance(rec, Header):
+                            writer.start(rec.profile, rec.library)
+                            started = True
+                        elif isinstance(rec, Schema) and rec.id not in schemas:
+                            schemas[rec.id] = writer.register_schema(rec.name, rec.encoding, rec.data)
+                        elif isinstance(rec, Channel) and rec.id not in channels:
+                            channels[rec.id] = writer.register_channel(rec.topic, rec.message_encoding,
+                                                                       schemas.get(rec.schema_id, 0), dict(rec.metadata))
+                        elif isinstance(rec, Message):
+                            if rec.log_time > limit:
+                                dropped += 1
+                                continue
+                            writer.add_message(channels[rec.channel_id], rec.log_time, rec.data, rec.publish_time,
+                                               rec.sequence)
+                            kept += 1
+                        elif isinstance(rec, Metadata):
+                            writer.add_metadata(rec.name, dict(rec.metadata))
+                        elif isinstance(rec, Attachment):
+                            writer.add_attachment(rec.create_time, rec.log_time, rec.name, rec.media_type, rec.data)
+                except McapError:  # the torn record where a kill cut the file
+                    pass
+                if not started:
+                    raise RecordingError(f"{path}: no MCAP header could be read; it was not cut back.")
+                writer.add_metadata("mpsframe.cut", {"t_s": repr(float(t)), "dropped_messages": str(dropped),
+                                                     "was_complete": str(complete).lower()})
+                writer.finish()
+            if complete and dropped == 0:
+                tmp.unlink()
+                return Cut(path, t, kept, 0, True, False)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+    return Cut(path, t, kept, dropped, complete, True)
 
 
 def check_recording(path: Path) -> Path:
@@ -326,5 +448,5 @@ def _iter_records(path: Path, kind: str) -> Iterator[Any]:
             return
 
 
-__all__ = ["McapSink", "McapParams", "RecordingError", "check_recording", "iter_messages",
+__all__ = ["McapSink", "McapParams", "RecordingError", "Cut", "check_recording", "cut_after", "iter_messages",
            "iter_decoded", "list_channels", "read_metadata", "read_attachments"]

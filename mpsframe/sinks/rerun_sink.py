@@ -16,6 +16,10 @@ m).  ``run/config`` and
 ``run/summary`` hold the resolved config and the run summary as JSON text.  2D runs use the layout of
 :func:`~mpsframe.sinks.ros_messages.as_xyz` (x, vertical, 0) with a Y-up view.
 
+A continued run (``mpsframe resume``) records into ``run.seg<k>.rrd`` and first cuts
+the earlier segments' files back to the simulated time it resumes from
+(:mod:`mpsframe.sinks.rrd_cut`).
+
 ``rerun.log`` keeps a reference to the numpy buffers it is given, so everything
 logged here is a fresh array, never a view of a buffer that is later overwritten.
 Drop policy: never drops (``block``).
@@ -34,6 +38,7 @@ from pydantic import Field
 from mpsframe.sinks import ros_messages as rm
 from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable
 from mpsframe.sinks.registry import SINKS
+from mpsframe.sinks.rrd_cut import RrdCut, cut_rrd_after
 
 INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
 
@@ -194,8 +199,12 @@ class RerunWriter:
         for g, h in zip(names or self.gauge_names, np.asarray(values, float)):
             self.rec.log(f"gauges/{entity_part(g)}", self.rr.Scalars(float(h)))
 
-    def close(self) -> None:
+    def flush(self) -> None:
+        """Hand everything logged so far to the file (rerun batches it in memory first)."""
         self.rec.flush(timeout_sec=120.0)
+
+    def close(self) -> None:
+        self.flush()
         self.rec.disconnect()
 
 
@@ -226,10 +235,14 @@ class RerunSink(Sink):
         self.path: Path | None = None
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
+        self.cuts: list[RrdCut] = []  # what open() cut from the earlier segments' files
 
     @classmethod
     def check_available(cls) -> None:
         require_rerun()
+
+    def notes(self) -> list[str]:
+        return [c.describe() for c in self.cuts]
 
     def fields_wanted(self) -> frozenset[str]:
         return self.wants | frozenset(self.measured_fields)
@@ -237,9 +250,14 @@ class RerunSink(Sink):
     def open(self, run: RunInfo) -> None:
         p = self.params
         self.path = run.output_path(p.filename)
+        recording_id = p.recording_id or Path(run.run_dir).resolve().name
+        if run.resumed_at is not None:  # an earlier segment's frames past the resume point go
+            cuts = [cut_rrd_after(path, run.resumed_at, application_id=p.application_id, recording_id=recording_id)
+                    for path in run.earlier_output_paths(p.filename)]
+            self.cuts = [c for c in cuts if c.rewritten]
         self._w = RerunWriter(
             self.path, application_id=p.application_id,
-            recording_id=p.recording_id or Path(run.run_dir).resolve().name, dim=run.dim,
+            recording_id=recording_id, dim=run.dim,
             gauge_names=run.gauge_names, color_by=p.color_by, color_range=p.color_range,
             point_radius=p.point_radius,
         )
@@ -269,6 +287,10 @@ class RerunSink(Sink):
         if "x" in f and self._cloud_due.due(frame.t):
             c = rm.select(f, rm.type_mask(f["type"], self.params.cloud_types))
             self._w.log_cloud(frame.t, frame.step, c["x"], c["v"], c["p"], c["type"])
+
+    def flush(self) -> None:
+        if self._w is not None:
+            self._w.flush()
 
     def close(self, summary: Mapping[str, Any] | None) -> None:
         if self._w is None:

@@ -36,15 +36,23 @@ def _rows(path):
         return [[float(c) for c in r] for r in list(csv.reader(fh))[1:]]
 
 
-def _kill_after(mps, scene, out, steps):
-    """Start `mpsframe run`, SIGKILL it once its checkpoint holds ``steps`` steps."""
+def _saved_t(path) -> float:
+    try:
+        with np.load(path) as z:
+            return float(z["t"])
+    except (OSError, ValueError, KeyError):
+        return -1.0
+
+
+def _kill_after(mps, scene, out, steps, until=lambda: True):
+    """Start `mpsframe run`, SIGKILL it once its checkpoint holds ``steps`` steps and ``until()``."""
     proc = mps.popen_cli("run", scene, "--out", out, "--no-progress")
     try:
         deadline = time.monotonic() + 120
-        while _saved_step(out / rundir.FINAL_STATE_FILE) < steps:
+        while _saved_step(out / rundir.FINAL_STATE_FILE) < steps or not until():
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "no checkpoint came"
-            time.sleep(0.02)
+            time.sleep(0.01)
         proc.send_signal(signal.SIGKILL)
     finally:
         proc.wait(60)
@@ -120,3 +128,48 @@ def test_a_run_killed_before_its_first_checkpoint_says_so(mps, tmp_path):
     r = mps.run_cli("resume", out)
     assert r.returncode == 2
     assert "before its first checkpoint" in mps.assert_one_paragraph_error(r.stderr)
+
+
+def test_the_recordings_of_a_killed_run_hold_every_frame_once(mps, tmp_path):
+    """A checkpoint puts the recordings' frames up to it on disk, and the killed segment's
+    .mcap and .rrd go on past it; the resumed run cuts them back to it, so the segments
+    together hold the frames of the run never killed, each once."""
+    pytest.importorskip("mcap_ros2")
+    pytest.importorskip("rerun")
+    from rerun.chunk import RrdReader
+
+    from mpsframe.sinks.mcap_sink import iter_messages
+
+    def clock(path):
+        return [m.log_time for _, ch, m in iter_messages(path) if ch.topic == "/clock"] if path.is_file() else []
+
+    def clouds(path):  # ns of the point clouds, in the order the file holds them
+        return [t for c in RrdReader(str(path)).stream().to_chunks() if str(c.entity_path) == "/particles"
+                for t in c.to_record_batch().column("sim_time").cast("int64").to_pylist()]
+
+    # the MCAP chunks go to disk every 0.01 s, so frames past a checkpoint reach it before
+    # the kill; rerun's batches go at their own pace, so its frames up to the checkpoint
+    # are on disk at the kill only because the checkpoint put them there
+    outputs = [{"type": "mcap", "every_s": 0.004, "flush_every_wall_s": 0.01}, {"type": "rerun", "every_s": 0.02}]
+    cfg = mps.tiny_scene_dict(**COLLAPSE, outputs=outputs)
+    cfg["run"]["checkpoint_every_wall_s"] = 0.1
+    scene = mps.write_scene(tmp_path / "collapse.yaml", cfg)
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    run_simulation(resolve_file(scene), whole, progress=False)
+    for attempt in range(3):  # a checkpoint may land between the look and the kill: try again
+        killed = tmp_path / f"killed{attempt}"
+        _kill_after(mps, scene, killed, 1, until=lambda: max(clock(killed / "run.mcap"), default=-1)
+                    > _saved_t(killed / rundir.FINAL_STATE_FILE) * 1e9)
+        saved = _saved_t(killed / rundir.FINAL_STATE_FILE)
+        if max(clock(killed / "run.mcap")) > saved * 1e9:
+            break
+    else:
+        pytest.fail("no kill came between a checkpoint and the next with frames past it on disk")
+    r = mps.run_cli("resume", killed, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert "run.mcap cut back to t = " in r.stdout and "run.rrd cut back to t = " in r.stdout
+    first, second = clock(killed / "run.mcap"), clock(killed / "run.seg1.mcap")
+    assert max(first) <= saved * 1e9 + 1 < min(second)
+    assert first + second == clock(whole / "run.mcap")
+    assert clouds(killed / "run.rrd") + clouds(killed / "run.seg1.rrd") == clouds(whole / "run.rrd")
