@@ -39,7 +39,8 @@ def _guarded(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Nam
             return _fail(f"mpsframe {args.command}: {exc}")
         except Exception as exc:  # a corrupt recording surfaces as McapError and friends
             name = type(exc).__name__
-            return _fail(f"mpsframe {args.command}: cannot read {args.recording}: {name}: {exc}. "
+            named = " ".join(str(p) for p in args.recording)
+            return _fail(f"mpsframe {args.command}: cannot read {named}: {name}: {exc}. "
                          "Is it a complete or truncated MCAP recording written by mpsframe?")
 
     return wrapper
@@ -61,7 +62,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from mpsframe.sinks.export import export_rrd
 
-    out = args.rrd or args.recording.with_suffix(".rrd")
+    first = args.recording[0]
+    # beside a single file, as it is named; in a run directory not over the rerun sink's run.rrd
+    out = args.rrd or (first / "run.export.rrd" if first.is_dir() else first.with_suffix(".rrd"))
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
                                                                         ("discharges", "discharge"),
@@ -84,7 +87,9 @@ def register_commands(subparsers) -> None:
         "replay", help="republish an .mcap recording live on ROS 2 (with /clock)",
         description="Republish a recording on ROS 2 with its recorded timing (simulated time "
                     "for mpsframe recordings) scaled by --rate. Needs the ros extra.")
-    p.add_argument("recording", type=Path, help="the .mcap file")
+    p.add_argument("recording", type=Path, nargs="+",
+                   help="the .mcap file, several played one after the other, or a run directory (its run.mcap "
+                        "and the run.seg<k>.mcap that each resume added)")
     p.add_argument("--rate", type=_positive_or_zero, default=1.0,
                    help="playback speed factor (2 = twice as fast, 0 = as fast as possible)")
     p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics (/clock is always added)")
@@ -101,7 +106,9 @@ def register_commands(subparsers) -> None:
         "export", help="convert an .mcap recording to a rerun .rrd",
         description="Convert a recording (complete or truncated) to a rerun .rrd file with the "
                     "entities of the rerun sink. Needs the record extra.")
-    e.add_argument("recording", type=Path, help="the .mcap file")
+    e.add_argument("recording", type=Path, nargs="+",
+                   help="the .mcap file, several in turn, or a run directory (its run.mcap and run.seg<k>.mcap); "
+                        "a directory's default output is run.export.rrd in it")
     e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd", help="output (default: beside the input)")
     e.add_argument("--color-by", choices=["speed", "pressure", "type", "none"], default="speed")
     e.set_defaults(func=cmd_export, command="export")

@@ -9,12 +9,15 @@ message, ``sections/<name>`` per discharge message, ``probes/<name>`` per pressu
 ``inflows/<name>/<discharge|volume|depth>``
 per inflow message (each at the time of the
 ``/clock`` message before it, else its log time), and the measured series and config
-from the ``mpsframe.run`` / ``mpsframe.config`` metadata.
+from the ``mpsframe.run`` / ``mpsframe.config`` metadata.  Several recordings, or a run
+directory (its ``run.mcap`` and the ``run.seg<k>.mcap`` of each resumed segment), go into
+one .rrd: the run info and config of the first, the summary of the last that has one.
 """
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -29,18 +32,20 @@ def _columns(cloud: dict[str, np.ndarray], names: tuple[str, ...], dim: int) -> 
     return np.stack(cols, axis=1) if cols else np.zeros((n, dim), np.float32)
 
 
-def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id: str = "mpsframe",
+def export_rrd(path: Path | Sequence[Path], out: Path, *, color_by: str = "speed", application_id: str = "mpsframe",
                recording_id: str | None = None) -> dict[str, int]:
-    """Write ``out`` from ``path``; returns ``{"clouds": .., "gauges": .., "gauge_velocity": .., "discharges": ..,
+    """Write ``out`` from ``path`` (a recording, several, or a run directory); returns ``{"clouds": .., "gauges": .., "gauge_velocity": .., "discharges": ..,
     "pressures": .., "inflows": .., "skipped": ..}``."""
-    path = mcap_sink.check_recording(path)
+    paths = mcap_sink.recording_segments(path)
     mcap_sink.require_mcap()
     require_rerun()
-    meta = mcap_sink.read_metadata(path)
+    metas = [mcap_sink.read_metadata(p) for p in paths]
+    meta = metas[0]
+    summaries = [m["mpsframe.summary"] for m in metas if "mpsframe.summary" in m]
     run = meta.get("mpsframe.run", {})
     dim = int(run.get("dim", 3))
     gauge_names = tuple(json.loads(run.get("gauge_names", "[]")))
-    writer = RerunWriter(Path(out), application_id=application_id, recording_id=recording_id or path.stem,
+    writer = RerunWriter(Path(out), application_id=application_id, recording_id=recording_id or paths[0].stem,
                          dim=dim, gauge_names=gauge_names, color_by=color_by)
     counts = {"clouds": 0, "gauges": 0, "gauge_velocity": 0, "discharges": 0, "pressures": 0, "inflows": 0,
               "skipped": 0}
@@ -60,10 +65,10 @@ def export_rrd(path: Path, out: Path, *, color_by: str = "speed", application_id
         if velocity_refs:
             writer.log_velocity_references({k: (np.array(v["t_s"]), np.array(v["uv_mps"]))
                                             for k, v in velocity_refs.items()})
-        if "mpsframe.summary" in meta:
-            writer.log_text("run/summary", json.loads(meta["mpsframe.summary"].get("json", "{}")))
+        if summaries:
+            writer.log_text("run/summary", json.loads(summaries[-1].get("json", "{}")))
         last_clock = None
-        for schema, channel, msg, dec in mcap_sink.iter_decoded(path):
+        for schema, channel, msg, dec in mcap_sink.iter_decoded(paths):
             kind = getattr(schema, "name", "")
             if dec is None:
                 counts["skipped"] += 1

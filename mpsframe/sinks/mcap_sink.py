@@ -37,10 +37,11 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Iterator, Literal, Mapping
+from typing import Any, ClassVar, Iterator, Literal, Mapping, Sequence
 
 import numpy as np
 from pydantic import Field
@@ -351,6 +352,42 @@ def check_recording(path: Path) -> Path:
     return path
 
 
+_SEGMENT_NAME = re.compile(r"^(?P<stem>.+?)(?:\.seg(?P<k>[0-9]+))?\.mcap$")
+
+
+def recording_segments(paths: Path | Sequence[Path]) -> list[Path]:
+    """The recordings that ``paths`` name, in playing order: a file as it is; a run
+    directory as its recording and the segments its resumed runs added (``run.mcap``,
+    ``run.seg1.mcap``, ...).  RecordingError for a directory with none, or with several
+    recordings that are not segments of one."""
+    out: list[Path] = []
+    for path in [Path(paths)] if isinstance(paths, (str, Path)) else [Path(p) for p in paths]:
+        if not path.is_dir():
+            out.append(check_recording(path))
+            continue
+        groups: dict[str, list[tuple[int, Path]]] = {}
+        for f in path.iterdir():
+            m = _SEGMENT_NAME.match(f.name)
+            if m and f.is_file():
+                groups.setdefault(m["stem"], []).append((int(m["k"] or 0), f))
+        if not groups:
+            raise RecordingError(f"{path}: the directory holds no .mcap recording.")
+        if len(groups) > 1:
+            names = ", ".join(f"{stem}.mcap" for stem in sorted(groups))
+            raise RecordingError(f"{path}: the directory holds several recordings ({names}); name the file(s).")
+        out.extend(check_recording(f) for _, f in sorted(next(iter(groups.values()))))
+    if not out:
+        raise RecordingError("no recording was named.")
+    return out
+
+
+def iter_segments(paths: Sequence[Path], topics: list[str] | None = None) -> Iterator[tuple[Any, Any, Any]]:
+    """``(schema, channel, message)`` of each recording in turn, each in log-time order
+    (the segments of a resumed run follow each other in time)."""
+    for path in paths:
+        yield from iter_messages(path, topics)
+
+
 def _has_summary(fh) -> bool:
     from mcap.reader import SeekingReader
 
@@ -383,12 +420,14 @@ def iter_messages(path: Path, topics: list[str] | None = None) -> Iterator[tuple
             return
 
 
-def iter_decoded(path: Path, topics: list[str] | None = None) -> Iterator[tuple[Any, Any, Any, Any]]:
-    """``(schema, channel, message, decoded)``, decoded with mcap_ros2's DecoderFactory."""
+def iter_decoded(path: Path | Sequence[Path], topics: list[str] | None = None) -> Iterator[tuple[Any, Any, Any, Any]]:
+    """``(schema, channel, message, decoded)`` of one recording or of several in turn,
+    decoded with mcap_ros2's DecoderFactory."""
     from mcap_ros2.decoder import DecoderFactory
 
     factory = DecoderFactory()
-    for schema, channel, message in iter_messages(path, topics):
+    paths = [path] if isinstance(path, (str, Path)) else list(path)
+    for schema, channel, message in iter_segments(paths, topics):
         dec = factory.decoder_for(channel.message_encoding, schema)
         yield schema, channel, message, (dec(message.data) if dec else None)
 
@@ -449,4 +488,5 @@ def _iter_records(path: Path, kind: str) -> Iterator[Any]:
 
 
 __all__ = ["McapSink", "McapParams", "RecordingError", "Cut", "check_recording", "cut_after", "iter_messages",
+           "iter_segments", "recording_segments",
            "iter_decoded", "list_channels", "read_metadata", "read_attachments"]

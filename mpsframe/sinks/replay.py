@@ -6,14 +6,16 @@ channel works when its message package is installed), in log-time order, each at
 default time base that is the simulated time, so ``--rate 1`` plays the flow in
 physical time.  ``/clock`` is replayed as recorded; a recording without one gets a
 ``/clock`` made from the log times (disable with ``clock=False``).  Reads truncated
-recordings (a killed run) up to their last complete chunk.
+recordings (a killed run) up to their last complete chunk.  Several recordings, or a run
+directory (its ``run.mcap`` and the ``run.seg<k>.mcap`` of each resumed segment), play
+one after the other on the same publishers, as one recording.
 """
 from __future__ import annotations
 
 import importlib
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 from mpsframe.sinks import mcap_sink, ros_messages as rm
 from mpsframe.sinks.ros2 import RosContext, make_qos, require_ros
@@ -36,11 +38,13 @@ def _qos_for(topic: str, depth: int | None) -> rm.QosParams:
     return q if depth is None else q.model_copy(update={"depth": depth})
 
 
-def replay(path: Path, *, rate: float = 1.0, topics: list[str] | None = None, clock: bool = True,
+def replay(path: Path | Sequence[Path], *, rate: float = 1.0, topics: list[str] | None = None, clock: bool = True,
            delay_s: float = 1.0, wait_for_subscribers_s: float = 0.0, depth: int | None = None,
            domain_id: int | None = None, node_name: str = "mpsframe_replay",
            log: Callable[[str], None] = print) -> dict[str, int]:
-    """Republish ``path``; returns the number of messages sent per topic.
+    """Republish ``path`` (a recording, several, or a run directory: see
+    :func:`~mpsframe.sinks.mcap_sink.recording_segments`); returns the number of messages
+    sent per topic.
 
     ``rate`` scales the timing (2 = twice as fast; 0 = as fast as possible);
     ``topics`` limits the topics (``/clock`` is added unless ``clock`` is False);
@@ -49,9 +53,10 @@ def replay(path: Path, *, rate: float = 1.0, topics: list[str] | None = None, cl
     """
     if rate < 0:
         raise ValueError("rate must be >= 0")
-    path = mcap_sink.check_recording(path)
+    paths = mcap_sink.recording_segments(path)
     require_ros()
-    channels = mcap_sink.list_channels(path)
+    channels = list({ch.topic: (schema, ch) for p in reversed(paths) for schema, ch in mcap_sink.list_channels(p)}
+                    .values())  # one per topic, as the first recording has it
     wanted = None if topics is None else set(topics) | ({"/clock"} if clock else set())
     has_clock = any(c.topic == "/clock" for _, c in channels)
     ros = RosContext(node_name, domain_id, ["--disable-external-lib-logs"])
@@ -64,7 +69,7 @@ def replay(path: Path, *, rate: float = 1.0, topics: list[str] | None = None, cl
             if cls is None:
                 log(f"replay: skipping {ch.topic}: type {getattr(schema, 'name', '?')} is not available")
                 continue
-            pubs[ch.id] = ros.node.create_publisher(cls, ch.topic, make_qos(_qos_for(ch.topic, depth)))
+            pubs[ch.topic] = ros.node.create_publisher(cls, ch.topic, make_qos(_qos_for(ch.topic, depth)))
         clock_pub = None
         if clock and not has_clock:
             from rosgraph_msgs.msg import Clock
@@ -81,8 +86,8 @@ def replay(path: Path, *, rate: float = 1.0, topics: list[str] | None = None, cl
         sent: dict[str, int] = {}
         t0_log = None
         t0 = time.monotonic()
-        for _, ch, msg in mcap_sink.iter_messages(path, topics=None if wanted is None else sorted(wanted)):
-            pub = pubs.get(ch.id)
+        for _, ch, msg in mcap_sink.iter_segments(paths, topics=None if wanted is None else sorted(wanted)):
+            pub = pubs.get(ch.topic)
             if pub is None:
                 continue
             if t0_log is None:

@@ -88,3 +88,25 @@ def test_modules_import_without_optional_dependencies():
     r = subprocess.run([sys.executable, "-c", code], env=subprocess_env(drop=("RMW_IMPLEMENTATION",)),
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and "OK" in r.stdout, r.stderr
+
+
+@pytest.mark.parametrize("command", ["replay", "export"])
+def test_a_directory_without_one_recording_is_refused(tmp_path, capsys, command):
+    assert main([command, str(tmp_path)]) == 2
+    assert "holds no .mcap recording" in " ".join(capsys.readouterr().err.split())
+    for name in ("run.mcap", "other.mcap", "run.seg1.mcap"):
+        (tmp_path / name).write_bytes(b"\x89MCAP0\r\n")
+    assert main([command, str(tmp_path)]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "several recordings (other.mcap, run.mcap); name the file(s)." in err and "Traceback" not in err
+
+
+def test_a_run_directory_names_its_segments_in_order(tmp_path):
+    from mpsframe.sinks.mcap_sink import recording_segments
+
+    for name in ("run.seg10.mcap", "run.seg2.mcap", "run.mcap", "run.seg1.mcap", "gauges.csv", "run.rrd"):
+        (tmp_path / name).write_bytes(b"\x89MCAP0\r\n")
+    assert [p.name for p in recording_segments(tmp_path)] == ["run.mcap", "run.seg1.mcap", "run.seg2.mcap",
+                                                              "run.seg10.mcap"]
+    assert recording_segments([tmp_path / "run.seg2.mcap", tmp_path / "run.mcap"]) == [
+        tmp_path / "run.seg2.mcap", tmp_path / "run.mcap"]  # files as named

@@ -1,6 +1,8 @@
 """export: an .mcap recording converted to .rrd keeps every frame and gauge sample."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -39,3 +41,22 @@ def test_export_has_same_frames(tmp_path, dim, capsys):
         np.testing.assert_allclose(vals, [np.float32(f.fields["gauges"][j]) for f in frames])
         np.testing.assert_allclose(sim_times(ent[f"/gauges/{g}"]), [f.t for f in frames], atol=1e-9)
     np.testing.assert_allclose([v[0] for v in column(ent["/gauges/G4/measured"], "Scalars:scalars")], [0.1, 0.2])
+
+
+def test_a_resumed_runs_segments_export_as_one_recording(tmp_path, capsys):
+    """A run directory: run.mcap and the run.seg1.mcap its resume added, in that order,
+    with the summary of the last segment; the default output does not touch run.rrd."""
+    import dataclasses
+
+    n = 200
+    info = S.run_info(tmp_path, 2, n)
+    S.drive(McapSink(McapParams()), info, [S.frame(i, n, 2) for i in range(4)], summary={"segment": 0})
+    resumed = dataclasses.replace(info, resumed_at=3 * S.DT, segment=1)
+    S.drive(McapSink(McapParams()), resumed, [S.frame(i, n, 2) for i in range(4, 9)], summary={"segment": 1})
+    (tmp_path / "run.rrd").write_bytes(b"the rerun sink's")
+    assert main(["export", str(tmp_path)]) == 0
+    assert f"wrote {tmp_path / 'run.export.rrd'}: 9 clouds, 9 gauge samples" in capsys.readouterr().out
+    ent = read_rrd(tmp_path / "run.export.rrd")
+    np.testing.assert_allclose(sim_times(ent["/particles"]), [i * S.DT for i in range(9)], atol=1e-9)
+    assert json.loads(column(ent["/run/summary"], "TextDocument:text")[0][0]) == {"segment": 1}
+    assert (tmp_path / "run.rrd").read_bytes() == b"the rerun sink's"

@@ -69,3 +69,29 @@ def test_replay_topic_filter_keeps_clock(listener, tmp_path, mps):
     assert r.returncode == 0, r.stderr
     assert "replayed 8 messages: /clock 4, /mpsframe/gauges 4" in r.stdout
     assert not lst.result()["timed_out"]
+
+
+def test_replay_of_a_run_directory_plays_its_segments_in_turn(listener, tmp_path, mps):
+    """run.mcap and the run.seg1.mcap of a resumed run, played as one recording on the
+    same publishers: every /clock in time order, none twice."""
+    import dataclasses
+
+    from mpsframe.sinks import ros_messages as rm
+
+    info = S.run_info(tmp_path, 2, 300)
+    S.drive(McapSink(McapParams()), info, [S.frame(i, 300, 2) for i in range(3)])
+    S.drive(McapSink(McapParams()), dataclasses.replace(info, resumed_at=2 * S.DT, segment=1),
+            [S.frame(i, 300, 2) for i in range(3, 6)])
+    lst = listener({"/clock": (rm.CLOCK, 6), "/mpsframe/particles": (rm.POINTCLOUD2, 6)})
+    r = mps.run_cli("replay", tmp_path, "--rate", "0", "--topics", "/mpsframe/particles", "--wait-subscribers", "15",
+                    "--delay", "0.3", "--depth", "20", timeout=REPLAY_LIMIT_S)
+    assert r.returncode == 0, r.stderr
+    assert "replayed 12 messages: /clock 6, /mpsframe/particles 6" in r.stdout
+    res = lst.result()
+    assert not res["timed_out"]
+    recorded = [bytes(m.data) for p in ("run.mcap", "run.seg1.mcap") for _, c, m in iter_messages(tmp_path / p)
+                if c.topic == "/mpsframe/particles"]
+    got = [d for topic, _, d in res["messages"] if topic == "/mpsframe/particles"]
+    assert len(got) == len(recorded) == 6
+    for r, d in zip(got, recorded):  # in the order of the segments (CDR may carry up to 3 bytes of padding)
+        assert r[: len(d)] == d and len(r) - len(d) < 4
