@@ -63,8 +63,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     from mpsframe.sinks.export import export_rrd
 
     first = args.recording[0]
-    # beside a single file, as it is named; in a run directory not over the rerun sink's run.rrd
-    out = args.rrd or (first / "run.export.rrd" if first.is_dir() else first.with_suffix(".rrd"))
+    # <stem>.export.rrd beside it, so that the rerun sink's run.rrd in a run directory stays
+    out = args.rrd or (first / "run.export.rrd" if first.is_dir() else first.with_name(f"{first.stem}.export.rrd"))
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
                                                                         ("discharges", "discharge"),
@@ -108,8 +108,8 @@ def register_commands(subparsers) -> None:
                     "entities of the rerun sink. Needs the record extra.")
     e.add_argument("recording", type=Path, nargs="+",
                    help="the .mcap file, several in turn, or a run directory (its run.mcap and run.seg<k>.mcap); "
-                        "a directory's default output is run.export.rrd in it")
-    e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd", help="output (default: beside the input)")
+                        "the output is <name>.export.rrd beside it unless --rrd names one")
+    e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd", help="output (default: <name>.export.rrd beside the input, run.export.rrd in a run directory)")
     e.add_argument("--color-by", choices=["speed", "pressure", "type", "none"], default="speed")
     e.set_defaults(func=cmd_export, command="export")
 

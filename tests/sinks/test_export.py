@@ -60,3 +60,11 @@ def test_a_resumed_runs_segments_export_as_one_recording(tmp_path, capsys):
     np.testing.assert_allclose(sim_times(ent["/particles"]), [i * S.DT for i in range(9)], atol=1e-9)
     assert json.loads(column(ent["/run/summary"], "TextDocument:text")[0][0]) == {"segment": 1}
     assert (tmp_path / "run.rrd").read_bytes() == b"the rerun sink's"
+
+
+def test_the_default_output_of_a_file_keeps_the_rerun_sinks_file(tmp_path, capsys):
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, 50), [S.frame(i, 50, 2) for i in range(2)])
+    (tmp_path / "run.rrd").write_bytes(b"the rerun sink's")
+    assert main(["export", str(tmp_path / "run.mcap")]) == 0
+    assert f"wrote {tmp_path / 'run.export.rrd'}: 2 clouds" in capsys.readouterr().out
+    assert (tmp_path / "run.rrd").read_bytes() == b"the rerun sink's"
