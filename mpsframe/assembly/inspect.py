@@ -213,7 +213,10 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  f"neighbour list {mem['neighbour_list'] / MIB:.2f} MiB ({mem['neighbours_per_particle']} candidates "
                  f"per particle, skin {mem['skin_m']:.3g} m), PPE matrix {mem['ppe_matrix'] / MIB:.2f} MiB "
                  f"(nnz about {mem['ppe_nnz']}), solver {mem['solver_workspace'] / MIB:.2f} MiB "
-                 f"({res.stages['solver'].name}: vectors and preconditioner)")
+                 f"({res.stages['solver'].name}: vectors and preconditioner)"
+                 + (f", sink frames {mem['sink_frames'] / MIB:.2f} MiB (two copies of the fields the outputs take; "
+                    f"up to {mem['sink_frames_worst'] / MIB:.1f} MiB while a sink falls behind)"
+                    if mem["sink_frame"] else ""))
     warning = memory_warning(sim, memory_for_this_run_mib(), mem)
     if warning:
         lines.append(f"warning    {warning}")

@@ -29,6 +29,9 @@ def memory_estimate(sim) -> dict[str, float]:
     matrix: fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles
     carry no unknown).  Solver workspace: what the chosen solver stage says one solve of
     that size allocates (its vectors, a multigrid hierarchy; ``Stage.workspace_bytes``).
+    Sink frames: the copies of the particle fields the outputs take, two of them (one a
+    sink writes while the solver hands over the next; ``sink_frames_worst`` is every
+    sink's queue full, when a sink falls behind).
     With inflows, the fluid they bring by run.end_time is counted as if none left."""
     from mpsframe.core.lattice import stencil_offsets
 
@@ -62,9 +65,23 @@ def memory_estimate(sim) -> dict[str, float]:
     nnz = rows * (1 + len(stencil_offsets(ctx.dim, ctx.l0, ctx.re_lap)))
     ppe = nnz * PPE_ENTRY_BYTES + (rows + 1) * 4 + 3 * rows * 8
     solver = int(sim.res.stages["solver"].workspace_bytes(ctx, rows, nnz))
+    frame, worst = sink_frame_bytes(sim, n)
     return {"particle_arrays": arrays, "neighbour_list": nbr, "neighbours_per_particle": per_particle,
             "skin_m": skin, "ppe_nnz": nnz, "ppe_matrix": ppe, "solver_workspace": solver,
-            "total": arrays + nbr + ppe + solver}
+            "sink_frame": frame, "sink_frames": 2 * frame, "sink_frames_worst": worst,
+            "total": arrays + nbr + ppe + solver + 2 * frame}
+
+
+def sink_frame_bytes(sim, n: int) -> tuple[float, float]:
+    """Bytes of one frame of the particle fields the outputs take (the solver copies them
+    for the sinks, assembly/outputs.py), for ``n`` particles; and of every sink's queue
+    full (``queue_size`` frames waiting and one being written, each its own copy)."""
+    state = sim.state
+    per_field = {k: a.nbytes / max(state.n, 1) * n for k, a in state.arrays.items()}
+    wanted = [frozenset(s.fields_wanted()) & per_field.keys() for s in sim.res.sinks]
+    frame = sum(per_field[k] for k in frozenset().union(*wanted)) if wanted else 0.0
+    worst = sum((s.queue_size + 1) * sum(per_field[k] for k in w) for s, w in zip(sim.res.sinks, wanted))
+    return float(frame), float(worst)
 
 
 def particles_entering(sim) -> int:

@@ -151,3 +151,26 @@ def test_the_estimate_counts_the_fluid_an_inflow_brings():
     fluid = int((sim.state["type"] == 0).sum())
     stencil = len(stencil_offsets(2, 0.02, sim.ctx.re_lap))
     assert memory_estimate(sim)["ppe_nnz"] == (fluid + 2_250) * (1 + stencil)
+
+
+def test_sink_frames_are_the_copies_the_solver_hands_the_outputs(monkeypatch):
+    """The estimate's frame is what Outputs.emit copies for the sinks: the particle fields
+    the outputs take, once per step for every sink due then."""
+    from mpsframe.assembly.memory import MIB
+    from mpsframe.assembly.outputs import Outputs
+    from mpsframe.sinks.base import SinkHost
+
+    outputs = "[{type: snapshots_npz, every_s: 0.1}, {type: vtk, every_s: 0.1, extra_fields: [n]}]"
+    res = resolve_file(CONFIGS / "collapse2d.yaml", [f"outputs={outputs}"])
+    sim = build_simulation(res)
+    mem = memory_estimate(sim)
+    handed = []
+    monkeypatch.setattr(SinkHost, "submit", lambda host, frame: handed.append(frame))
+    Outputs(sim, res).emit(wall=0.0, final=True)
+    copies = {id(a): a.nbytes for fr in handed for k, a in fr.fields.items() if k in sim.state.arrays}
+    assert len(handed) == 2 + 1  # the two sinks and the gauge series collapse2d adds
+    assert mem["sink_frame"] == pytest.approx(sum(copies.values()), rel=1e-12)
+    assert mem["sink_frames"] == 2 * mem["sink_frame"] and mem["sink_frames_worst"] > mem["sink_frames"]
+    bare = memory_estimate(build_simulation(resolve_file(CONFIGS / "collapse2d.yaml", ["outputs=[]"])))
+    assert mem["total"] - bare["total"] == pytest.approx(mem["sink_frames"], rel=1e-12)
+    assert bare["sink_frame"] == 0.0 and mem["sink_frame"] / MIB > 0
