@@ -192,11 +192,12 @@ def run_simulation(
             outputs.emit(wall)
             if on_step is not None:
                 on_step(sim)
-            if bar.update(sim.t, sim.step_index):
-                rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
+            status_line = bar.update(sim.t, sim.step_index)
             if checkpoint_every is not None and wall - last_checkpoint >= checkpoint_every:
-                _checkpoint(sim, res, clock, outputs, run_dir)
+                _checkpoint(sim, res, clock, outputs, run_dir)  # writes the summary too
                 last_checkpoint = time.perf_counter()
+            elif status_line:
+                rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
         outputs.emit(time.perf_counter(), final=True)
     except StepFailure as exc:
         status, reason, message = "failed", "step_failure", failure_message(sim, exc)
