@@ -346,6 +346,13 @@ def freeze(arrays: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
 
 
 # -- file helpers of the file sinks ------------------------------------------------------------
+def not_cut_note(path: Path, t: float, new: Path, exc: BaseException) -> str:
+    """What a recording sink says of an earlier segment's file it could not cut back to
+    ``t`` (s), the time a continued run resumed from: it stays as it was."""
+    return (f"{path.name} was not cut back to t = {t:.6g} s, where this run resumed ({type(exc).__name__}: {exc}); "
+            f"it is left as it was, and what it holds after that time {new.name} records again")
+
+
 def open_csv_series(path: Path, header: str, t_column: int, resumed_at: float | None, eps: float = 1e-9):
     """Open a CSV time series for writing: a new file with ``header``, or, in a continued
     run (``resumed_at``, s), the existing one for appending after cutting its rows later

@@ -47,7 +47,7 @@ import numpy as np
 from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
-from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable, not_cut_note
 from mpsframe.sinks.registry import SINKS
 
 INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
@@ -108,6 +108,7 @@ class McapSink(Sink):
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
         self.cuts: list[Cut] = []  # what open() cut from the earlier segments' files
+        self.cut_failures: list[str] = []  # the earlier files it could not cut, and why
         self.counts: dict[str, int] = {"gauges": 0, "particles": 0, "clock": 0, **dict.fromkeys(self.measured_fields, 0)}
 
     @classmethod
@@ -171,12 +172,17 @@ class McapSink(Sink):
         p = self.params
         if run.resumed_at is None or p.log_time != "sim":
             return []
-        cuts = [cut_after(path, run.resumed_at, chunk_size=int(p.chunk_size_mb * 2**20), compression=compression)
-                for path in run.earlier_output_paths(p.filename)]
+        cuts = []
+        for path in run.earlier_output_paths(p.filename):
+            try:
+                cuts.append(cut_after(path, run.resumed_at, chunk_size=int(p.chunk_size_mb * 2**20),
+                                      compression=compression))
+            except Exception as exc:  # an unreadable earlier file stays as it is; the run goes on
+                self.cut_failures.append(not_cut_note(path, run.resumed_at, self.path, exc))
         return [c for c in cuts if c.rewritten]
 
     def notes(self) -> list[str]:
-        return [c.describe() for c in self.cuts]
+        return [c.describe() for c in self.cuts] + self.cut_failures
 
     def _log_time(self, t: float) -> int:
         return rm.time_ns(t) if self.params.log_time == "sim" else time.time_ns()

@@ -36,7 +36,8 @@ import numpy as np
 from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
-from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable
+from mpsframe.sinks.base import (INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable,
+                                 not_cut_note)
 from mpsframe.sinks.registry import SINKS
 from mpsframe.sinks.rrd_cut import RrdCut, cut_rrd_after
 
@@ -236,13 +237,14 @@ class RerunSink(Sink):
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
         self.cuts: list[RrdCut] = []  # what open() cut from the earlier segments' files
+        self.cut_failures: list[str] = []  # the earlier files it could not cut, and why
 
     @classmethod
     def check_available(cls) -> None:
         require_rerun()
 
     def notes(self) -> list[str]:
-        return [c.describe() for c in self.cuts]
+        return [c.describe() for c in self.cuts] + self.cut_failures
 
     def fields_wanted(self) -> frozenset[str]:
         return self.wants | frozenset(self.measured_fields)
@@ -252,9 +254,15 @@ class RerunSink(Sink):
         self.path = run.output_path(p.filename)
         recording_id = p.recording_id or Path(run.run_dir).resolve().name
         if run.resumed_at is not None:  # an earlier segment's frames past the resume point go
-            cuts = [cut_rrd_after(path, run.resumed_at, application_id=p.application_id, recording_id=recording_id)
-                    for path in run.earlier_output_paths(p.filename)]
-            self.cuts = [c for c in cuts if c.rewritten]
+            for path in run.earlier_output_paths(p.filename):
+                try:
+                    cut = cut_rrd_after(path, run.resumed_at, application_id=p.application_id,
+                                        recording_id=recording_id)
+                except Exception as exc:  # an unreadable earlier file stays as it is; the run goes on
+                    self.cut_failures.append(not_cut_note(path, run.resumed_at, self.path, exc))
+                    continue
+                if cut.rewritten:
+                    self.cuts.append(cut)
         self._w = RerunWriter(
             self.path, application_id=p.application_id,
             recording_id=recording_id, dim=run.dim,

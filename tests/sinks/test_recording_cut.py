@@ -222,3 +222,27 @@ def test_not_an_rrd_is_refused():
     with pytest.raises(ValueError, match="RRF2"):
         whole_messages(b"\x89MCAP0\r\n" + bytes(20))
     assert whole_messages(b"RRF2" + bytes(8)) == (12, False)
+
+
+def test_an_earlier_file_that_cannot_be_read_is_left_and_said(tmp_path):
+    """A corrupt earlier segment does not stop the continued run: it is left as it was,
+    and the sink's notes (the end-of-run message, summary.json) say so."""
+    info = S.run_info(tmp_path, 2, N)
+    (tmp_path / "run.mcap").write_bytes(b"\x89MCAP0\r\n" + b"\xff" * 64)
+    sink = McapSink(McapParams())
+    S.drive(sink, _resumed(info, 2 * S.DT), [S.frame(i, N, 2) for i in range(3, 5)])
+    assert (tmp_path / "run.mcap").read_bytes() == b"\x89MCAP0\r\n" + b"\xff" * 64
+    assert _log_times(tmp_path / "run.seg1.mcap") == [_ns(3), _ns(4)]
+    (note,) = sink.notes()
+    assert note.startswith("run.mcap was not cut back to t = 0.02 s, where this run resumed (")
+    assert note.endswith("it is left as it was, and what it holds after that time run.seg1.mcap records again")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap", "run.seg1.mcap"]
+
+    _, _, RerunParams, RerunSink = _rerun()
+    (tmp_path / "run.rrd").write_bytes(b"RRF2" + b"\x00" * 40)
+    sink = RerunSink(RerunParams())
+    S.drive(sink, _resumed(info, 2 * S.DT), [S.frame(i, N, 2) for i in range(3, 5)])
+    assert (tmp_path / "run.rrd").read_bytes() == b"RRF2" + b"\x00" * 40
+    (note,) = sink.notes()
+    assert note.startswith("run.rrd was not cut back to t = 0.02 s") and "run.seg1.rrd records again" in note
+    assert not list(tmp_path.glob("*.tmp")) and not list(tmp_path.glob("*.whole"))
