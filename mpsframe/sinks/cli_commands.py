@@ -109,7 +109,8 @@ def register_commands(subparsers) -> None:
     e.add_argument("recording", type=Path, nargs="+",
                    help="the .mcap file, several in turn, or a run directory (its run.mcap and run.seg<k>.mcap); "
                         "the output is <name>.export.rrd beside it unless --rrd names one")
-    e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd", help="output (default: <name>.export.rrd beside the input, run.export.rrd in a run directory)")
+    e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd",
+                   help="output (default: <name>.export.rrd beside the input, run.export.rrd in a run directory)")
     e.add_argument("--color-by", choices=["speed", "pressure", "type", "none"], default="speed")
     e.set_defaults(func=cmd_export, command="export")
 

@@ -34,8 +34,9 @@ def _columns(cloud: dict[str, np.ndarray], names: tuple[str, ...], dim: int) -> 
 
 def export_rrd(path: Path | Sequence[Path], out: Path, *, color_by: str = "speed", application_id: str = "mpsframe",
                recording_id: str | None = None) -> dict[str, int]:
-    """Write ``out`` from ``path`` (a recording, several, or a run directory); returns ``{"clouds": .., "gauges": .., "gauge_velocity": .., "discharges": ..,
-    "pressures": .., "inflows": .., "skipped": ..}``."""
+    """Write ``out`` from ``path`` (a recording, several, or a run directory); returns
+    ``{"clouds": .., "gauges": .., "gauge_velocity": .., "discharges": .., "pressures": ..,
+    "inflows": .., "skipped": ..}``."""
     paths = mcap_sink.recording_segments(path)
     mcap_sink.require_mcap()
     require_rerun()

@@ -217,11 +217,14 @@ class McapSink(Sink):
         if p.flush_every_wall_s is not None and now - self._last_chunk_wall > p.flush_every_wall_s and inner:
             inner.flush()
         if self._f.tell() != self._last_pos:
-            self._f.flush()
-            if p.fsync:
-                os.fsync(self._f.fileno())
-            self._last_pos = self._f.tell()
-            self._last_chunk_wall = now
+            self._to_disk(now)
+
+    def _to_disk(self, now: float) -> None:
+        self._f.flush()
+        if self.params.fsync:
+            os.fsync(self._f.fileno())
+        self._last_pos = self._f.tell()
+        self._last_chunk_wall = now
 
     def flush(self) -> None:
         """Close the open chunk and put it on disk (fsync with ``fsync``)."""
@@ -230,11 +233,7 @@ class McapSink(Sink):
         inner = getattr(self._writer, "_writer", None)  # mcap.writer.Writer inside mcap_ros2's
         if inner is not None:
             inner.flush()
-        self._f.flush()
-        if self.params.fsync:
-            os.fsync(self._f.fileno())
-        self._last_pos = self._f.tell()
-        self._last_chunk_wall = time.monotonic()
+        self._to_disk(time.monotonic())
 
     def close(self, summary: Mapping[str, Any] | None) -> None:
         if self._writer is None:
