@@ -23,25 +23,22 @@ COLLAPSE = {
 }
 
 
-def _saved_step(path) -> int:
+def _saved(path, key="step") -> float:
+    """The saved state's step (or ``key``: t), -1 while there is none."""
     try:
         with np.load(path) as z:
-            return int(z["step"])
+            return z[key].item()
     except (OSError, ValueError, KeyError):
         return -1
+
+
+def _saved_step(path) -> int:
+    return int(_saved(path))
 
 
 def _rows(path):
     with open(path, newline="") as fh:
         return [[float(c) for c in r] for r in list(csv.reader(fh))[1:]]
-
-
-def _saved_t(path) -> float:
-    try:
-        with np.load(path) as z:
-            return float(z["t"])
-    except (OSError, ValueError, KeyError):
-        return -1.0
 
 
 def _kill_after(mps, scene, out, steps, until=lambda: True):
@@ -160,8 +157,8 @@ def test_the_recordings_of_a_killed_run_hold_every_frame_once(mps, tmp_path):
     for attempt in range(3):  # a checkpoint may land between the look and the kill: try again
         killed = tmp_path / f"killed{attempt}"
         _kill_after(mps, scene, killed, 1, until=lambda: max(clock(killed / "run.mcap"), default=-1)
-                    > _saved_t(killed / rundir.FINAL_STATE_FILE) * 1e9)
-        saved = _saved_t(killed / rundir.FINAL_STATE_FILE)
+                    > _saved(killed / rundir.FINAL_STATE_FILE, "t") * 1e9)
+        saved = _saved(killed / rundir.FINAL_STATE_FILE, "t")
         if max(clock(killed / "run.mcap")) > saved * 1e9:
             break
     else:
