@@ -161,7 +161,8 @@ def test_a_checkpoint_puts_the_rrd_frames_on_disk(tmp_path):
     host = _drained(RerunSink(RerunParams()), S.run_info(tmp_path, 2, N), [S.frame(i, N, 2) for i in range(3)])
     try:
         data = (tmp_path / "run.rrd").read_bytes()
-        length, complete = whole_messages(data)
+        with open(tmp_path / "run.rrd", "rb") as fh:
+            length, complete = whole_messages(fh)
         assert not complete  # still open
         (tmp_path / "copy.rrd").write_bytes(data[:length])
         with warnings.catch_warnings():
@@ -180,7 +181,8 @@ def test_a_torn_rrd_is_cut_to_its_whole_messages(tmp_path):
     S.drive(RerunSink(RerunParams()), info, [S.frame(i, N, 2) for i in range(12)], pace_s=0.05)
     path = tmp_path / "run.rrd"
     data = path.read_bytes()
-    whole, complete = whole_messages(data)
+    with open(path, "rb") as fh:
+        whole, complete = whole_messages(fh)
     assert complete and whole < len(data)
     starts = _message_starts(data, whole)
     path.write_bytes(data[: (starts[-1] + whole) // 2])  # a kill in the middle of the last message
@@ -219,9 +221,24 @@ def test_an_rrd_with_nothing_after_the_cut_is_left_as_it_is(tmp_path):
 def test_not_an_rrd_is_refused():
     from mpsframe.sinks.rrd_cut import whole_messages
 
+    import io
+
     with pytest.raises(ValueError, match="RRF2"):
-        whole_messages(b"\x89MCAP0\r\n" + bytes(20))
-    assert whole_messages(b"RRF2" + bytes(8)) == (12, False)
+        whole_messages(io.BytesIO(b"\x89MCAP0\r\n" + bytes(20)))
+    assert whole_messages(io.BytesIO(b"RRF2" + bytes(8))) == (12, False)
+    with pytest.raises(ValueError, match="unknown kind 9 at byte 12"):
+        whole_messages(io.BytesIO(b"RRF2" + bytes(8) + bytes([9]) + bytes(15)))
+
+
+def test_a_garbled_rrd_is_not_truncated(tmp_path):
+    _rerun()
+    from mpsframe.sinks.rrd_cut import cut_rrd_after
+
+    garbled = b"RRF2" + bytes(8) + b"\x07" * 40
+    (tmp_path / "run.rrd").write_bytes(garbled)
+    with pytest.raises(ValueError, match="unknown kind"):
+        cut_rrd_after(tmp_path / "run.rrd", 1.0, application_id="a", recording_id="r")
+    assert (tmp_path / "run.rrd").read_bytes() == garbled
 
 
 def test_an_earlier_file_that_cannot_be_read_is_left_and_said(tmp_path):
