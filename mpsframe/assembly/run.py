@@ -152,6 +152,10 @@ def run_simulation(
             inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
         ))
+        for host in outputs.opened:  # what a sink did to the files it found (a resume's cut), said now
+            for note in host.sink.notes():
+                print(textwrap.fill(f"mpsframe: {host.sink.name}: {note}", width=100, break_long_words=False),
+                      file=stream, flush=True)
         rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
         if resume is None:
             sim.measure_start()  # n and the free surface of the first frame

@@ -165,7 +165,9 @@ def test_the_recordings_of_a_killed_run_hold_every_frame_once(mps, tmp_path):
         pytest.fail("no kill came between a checkpoint and the next with frames past it on disk")
     r = mps.run_cli("resume", killed, "--no-progress")
     assert r.returncode == 0, r.stderr
-    assert "run.mcap cut back to t = " in r.stdout and "run.rrd cut back to t = " in r.stdout
+    assert "run.mcap cut back to t = " in r.stdout and "run.rrd cut back to t = " in r.stdout  # the end's table
+    said = " ".join(r.stderr.split())  # and before the first step
+    assert "mpsframe: mcap: run.mcap cut back to t = " in said and "mpsframe: rerun: run.rrd cut back to t = " in said
     first, second = clock(killed / "run.mcap"), clock(killed / "run.seg1.mcap")
     assert max(first) <= saved * 1e9 + 1 < min(second)
     assert first + second == clock(whole / "run.mcap")
