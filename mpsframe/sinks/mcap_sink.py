@@ -21,8 +21,9 @@ the earlier segments' files back to the simulated time it resumes from
 (:func:`cut_after`), as the CSV series are: a run killed after its last checkpoint
 recorded frames past it, which the continuation records again.  The cut file is
 rewritten whole, with its index and an ``mpsframe.cut`` metadata record; a file with
-nothing past that time is left as it is.  Recordings on the ``wall`` time base carry no
-simulated time to cut by and are left as they are.
+nothing past that time is left as it is.  Recordings on the ``wall`` time base are cut
+at their first ``/clock`` message past that time; without a clock they are left as they
+are.
 
 Metadata records: ``mpsframe.run`` (dim, particle counts, gauge names and positions,
 section names, topics, time base, gauge references and, with ``gauge_velocity``,
@@ -38,6 +39,7 @@ import importlib.util
 import json
 import os
 import re
+import struct
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -170,13 +172,13 @@ class McapSink(Sink):
     def _cut_earlier_segments(self, run: RunInfo, compression) -> list["Cut"]:
         """In a continued run, drop what the earlier segments' files hold past ``resumed_at``."""
         p = self.params
-        if run.resumed_at is None or p.log_time != "sim":
+        if run.resumed_at is None:
             return []
         cuts = []
         for path in run.earlier_output_paths(p.filename):
             try:
                 cuts.append(cut_after(path, run.resumed_at, chunk_size=int(p.chunk_size_mb * 2**20),
-                                      compression=compression))
+                                      compression=compression, by_clock=p.log_time == "wall"))
             except Exception as exc:  # an unreadable earlier file stays as it is; the run goes on
                 self.cut_failures.append(not_cut_note(path, run.resumed_at, self.path, exc))
         return [c for c in cuts if c.rewritten]
@@ -274,12 +276,24 @@ class Cut:
                 f"{self.dropped} messages recorded after it dropped, {self.kept} kept{state}")
 
 
-def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=None, eps_ns: int = 1) -> Cut:
+def _clock_ns(data: bytes) -> int:
+    """The time a CDR-encoded rosgraph_msgs/Clock carries (ns): a 4-byte encapsulation
+    header, then int32 sec and uint32 nanosec, in the byte order the header names."""
+    order = "<" if data[1] & 1 else ">"
+    sec, nanosec = struct.unpack_from(order + "iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=None, eps_ns: int = 1,
+              by_clock: bool = False) -> Cut:
     """Rewrite the recording ``path`` without the messages logged after ``t`` (s, the
     ``sim`` time base), keeping its schemas, channels, metadata and attachments, and add
-    an ``mpsframe.cut`` metadata record.  A complete file with nothing after ``t`` is left
-    untouched; a truncated one (killed writer) is rewritten up to its last complete
-    record, with an index.  The new file replaces the old in one step."""
+    an ``mpsframe.cut`` metadata record.  ``by_clock`` (the ``wall`` time base, whose log
+    times are not simulated time): drop instead, in the order written, from the first
+    ``/clock`` message past ``t`` on (the sink writes a frame's clock before its other
+    messages); RecordingError if the file has no clock.  A complete file with nothing
+    after ``t`` is left untouched; a truncated one (killed writer) is rewritten up to its
+    last complete record, with an index.  The new file replaces the old in one step."""
     require_mcap()
     from mcap.exceptions import McapError
     from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
@@ -290,7 +304,7 @@ def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=
     limit = rm.time_ns(t) + eps_ns
     with open(path, "rb") as fh:
         complete = _has_summary(fh)
-        if complete:
+        if complete and not by_clock:
             from mcap.reader import SeekingReader
 
             stats = SeekingReader(fh).get_summary().statistics
@@ -305,7 +319,9 @@ def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=
                                 compression=CompressionType.NONE if compression is None else compression)
                 schemas: dict[int, int] = {}
                 channels: dict[int, int] = {}
-                started = False
+                schema_names: dict[int, str] = {}
+                clock_channels: set[int] = set()
+                started = past = False
                 try:
                     for rec in StreamReader(fh).records:
                         if isinstance(rec, Header):
@@ -313,11 +329,16 @@ def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=
                             started = True
                         elif isinstance(rec, Schema) and rec.id not in schemas:
                             schemas[rec.id] = writer.register_schema(rec.name, rec.encoding, rec.data)
+                            schema_names[rec.id] = rec.name
                         elif isinstance(rec, Channel) and rec.id not in channels:
                             channels[rec.id] = writer.register_channel(rec.topic, rec.message_encoding,
                                                                        schemas.get(rec.schema_id, 0), dict(rec.metadata))
+                            if schema_names.get(rec.schema_id) == rm.CLOCK and rec.message_encoding == "cdr":
+                                clock_channels.add(rec.id)
                         elif isinstance(rec, Message):
-                            if rec.log_time > limit:
+                            if by_clock and rec.channel_id in clock_channels and _clock_ns(rec.data) > limit:
+                                past = True
+                            if (past if by_clock else rec.log_time > limit):
                                 dropped += 1
                                 continue
                             writer.add_message(channels[rec.channel_id], rec.log_time, rec.data, rec.publish_time,
@@ -331,6 +352,9 @@ def cut_after(path: Path, t: float, *, chunk_size: int = 4 * 2**20, compression=
                     pass
                 if not started:
                     raise RecordingError(f"{path}: no MCAP header could be read; it was not cut back.")
+                if by_clock and not clock_channels:
+                    raise RecordingError(f"{path}: a recording on the wall-clock time base without /clock "
+                                         "(clock: false) has no simulated time to cut by.")
                 writer.add_metadata("mpsframe.cut", {"t_s": repr(float(t)), "dropped_messages": str(dropped),
                                                      "was_complete": str(complete).lower()})
                 writer.finish()

@@ -116,13 +116,33 @@ def test_every_earlier_segment_is_cut(tmp_path):
     assert _log_times(tmp_path / "run.seg2.mcap") == [_ns(i) for i in range(3, 5)]
 
 
-def test_a_wall_clock_recording_is_not_cut(tmp_path):
+def test_a_wall_clock_recording_is_cut_at_its_clock(tmp_path):
+    """On the wall time base the log times are not simulated time: the cut falls at the
+    first /clock past the resume time, with the rest of that frame."""
+    from mpsframe.sinks import ros_messages as rm
+
     info = S.run_info(tmp_path, 2, N)
-    S.drive(McapSink(McapParams(log_time="wall")), info, [S.frame(i, N, 2) for i in range(5)])
-    before = (tmp_path / "run.mcap").read_bytes()
+    S.drive(McapSink(McapParams(log_time="wall")), info, [S.frame(i, N, 2) for i in range(6)])
     sink = McapSink(McapParams(log_time="wall"))
     S.drive(sink, _resumed(info, 2 * S.DT), [S.frame(i, N, 2) for i in range(3, 5)])
-    assert (tmp_path / "run.mcap").read_bytes() == before and sink.notes() == []
+    from mpsframe.sinks.mcap_sink import iter_decoded
+
+    clocks = [d.clock.sec + 1e-9 * d.clock.nanosec for _, c, _, d in iter_decoded(tmp_path / "run.mcap")
+              if c.topic == "/clock"]
+    clouds = [rm.cloud_time(d) for _, c, _, d in iter_decoded(tmp_path / "run.mcap") if c.topic == "/mpsframe/particles"]
+    assert clocks == pytest.approx([0.0, S.DT, 2 * S.DT]) and clouds == pytest.approx(clocks)
+    assert sink.notes()[0].startswith("run.mcap cut back to t = 0.02 s")
+
+
+def test_a_wall_clock_recording_without_a_clock_is_left_and_said(tmp_path):
+    info = S.run_info(tmp_path, 2, N)
+    S.drive(McapSink(McapParams(log_time="wall", clock=False)), info, [S.frame(i, N, 2) for i in range(5)])
+    before = (tmp_path / "run.mcap").read_bytes()
+    sink = McapSink(McapParams(log_time="wall", clock=False))
+    S.drive(sink, _resumed(info, 2 * S.DT), [S.frame(i, N, 2) for i in range(3, 5)])
+    assert (tmp_path / "run.mcap").read_bytes() == before
+    (note,) = sink.notes()
+    assert "has no simulated time to cut by" in note and "run.seg1.mcap records again" in note
 
 
 # -- rerun ------------------------------------------------------------------------------------
