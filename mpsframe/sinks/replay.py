@@ -8,14 +8,15 @@ physical time.  ``/clock`` is replayed as recorded; a recording without one gets
 ``/clock`` made from the log times (disable with ``clock=False``).  Reads truncated
 recordings (a killed run) up to their last complete chunk.  Several recordings, or a run
 directory (its ``run.mcap`` and the ``run.seg<k>.mcap`` of each resumed segment), play
-one after the other on the same publishers, as one recording.
+one after the other on the same publishers, as one recording; a segment on the ``wall``
+time base starts where the one before it ended (:func:`playing_times`).
 """
 from __future__ import annotations
 
 import importlib
 import time
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 from mpsframe.sinks import mcap_sink, ros_messages as rm
 from mpsframe.sinks.ros2 import RosContext, make_qos, require_ros
@@ -36,6 +37,28 @@ def _qos_for(topic: str, depth: int | None) -> rm.QosParams:
     defaults = rm.TopicQos()
     q = defaults.clock if topic == "/clock" else defaults.particles if topic.endswith("/particles") else defaults.gauges
     return q if depth is None else q.model_copy(update={"depth": depth})
+
+
+def playing_times(paths: Sequence[Path], topics: list[str] | None, published: set[str]) -> Iterator[tuple[Any, Any, int]]:
+    """``(channel, message, at_ns)`` of the messages on the ``published`` topics, each with
+    the time after the first at which it plays (ns, at rate 1): its log time less the
+    first's.  A segment recorded on the ``wall`` time base follows the one before it
+    without the pause between them (a kill, the time until the resume): its log times are
+    shifted so that it starts where the one before it ended.  On the ``sim`` base the
+    segments follow each other in simulated time already."""
+    start = last = None
+    for path in paths:
+        wall = mcap_sink.read_metadata(path).get("mpsframe.run", {}).get("time_base") == "wall"
+        shift = None
+        for _, ch, msg in mcap_sink.iter_messages(path, topics=topics):
+            if ch.topic not in published:
+                continue
+            if shift is None:
+                shift = last - msg.log_time if wall and last is not None else 0
+            at = msg.log_time + shift
+            start = at if start is None else start
+            last = at
+            yield ch, msg, at - start
 
 
 def replay(path: Path | Sequence[Path], *, rate: float = 1.0, topics: list[str] | None = None, clock: bool = True,
@@ -84,16 +107,11 @@ def replay(path: Path | Sequence[Path], *, rate: float = 1.0, topics: list[str] 
             ros.wait_for_subscribers(all_pubs, wait_for_subscribers_s)
         time.sleep(delay_s)
         sent: dict[str, int] = {}
-        t0_log = None
         t0 = time.monotonic()
-        for _, ch, msg in mcap_sink.iter_segments(paths, topics=None if wanted is None else sorted(wanted)):
-            pub = pubs.get(ch.topic)
-            if pub is None:
-                continue
-            if t0_log is None:
-                t0_log = msg.log_time
+        for ch, msg, at_ns in playing_times(paths, None if wanted is None else sorted(wanted), set(pubs)):
+            pub = pubs[ch.topic]
             if rate > 0:
-                wait = t0 + (msg.log_time - t0_log) * 1e-9 / rate - time.monotonic()
+                wait = t0 + at_ns * 1e-9 / rate - time.monotonic()
                 if wait > 0:
                     time.sleep(wait)
             if clock_pub is not None:
