@@ -32,7 +32,7 @@ from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
 from mpsframe.assembly.progress import Progress, SlowStartNotice, isatty
 from mpsframe.assembly.resolve import Resolved
-from mpsframe.assembly.resume import ResumePoint, restore
+from mpsframe.assembly.resume import ResumeError, ResumePoint, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
 from mpsframe.assembly.summary import RunClock, earlier_segments, failure_message, make_summary, process_age_s
 from mpsframe.sinks.base import RunInfo
@@ -83,6 +83,16 @@ def _checkpoint(sim: Simulation, res: Resolved, clock: RunClock, outputs: Output
     rundir.write_summary(run_dir, summary)
 
 
+def _refuse_resume(run_dir: Path, kept_config: str, outputs: Outputs, exc: OutputFailure) -> None:
+    """A continued run whose output fails to open has not begun: it closes what it opened,
+    puts config.resolved.yaml back and leaves summary.json and the saved state as the
+    stopped run left them, so it can be resumed again once the output is fixed."""
+    outputs.close(None)
+    rundir.write_config(run_dir, kept_config)
+    raise ResumeError(f"cannot resume {run_dir}: {exc}. Nothing of the run was changed (its summary, saved state and "
+                      "config are as they were); fix the output (--set outputs=...) and resume it again.") from None
+
+
 # -- the loop ----------------------------------------------------------------------------------------
 def run_simulation(
     res: Resolved,
@@ -120,9 +130,11 @@ def run_simulation(
     if gauge_references is None:
         gauge_references = load_gauge_references(res)
     sim: Simulation | None = None
+    kept_config = None
     if resume is not None:  # a state that does not fit is refused before any file changes
         sim = build_simulation(res)
         restore(sim, resume)
+        kept_config = (run_dir / rundir.CONFIG_FILE).read_text(encoding="utf-8")
     rundir.write_config(run_dir, res.to_yaml())
     # a refusal above is one paragraph; from here on a slow start says why (cancelled by the first step)
     slow_start = SlowStartNotice(stream).start()
@@ -141,7 +153,7 @@ def run_simulation(
                   flush=True)
         outputs = Outputs(sim, res)
         counts = sim.particles.counts()
-        outputs.open(RunInfo(
+        info = RunInfo(
             run_dir=run_dir, dim=cfg.scene.dimension, n_particles=sim.state.n, particle_counts=counts,
             gauge_names=tuple(g.name for g in cfg.scene.gauges),
             gauge_positions=tuple(tuple(g.position) for g in cfg.scene.gauges),
@@ -151,7 +163,13 @@ def run_simulation(
             probe_names=tuple(p.name for p in cfg.scene.probes),
             inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
-        ))
+        )
+        try:
+            outputs.open(info)
+        except OutputFailure as exc:
+            if resume is None:
+                raise
+            _refuse_resume(run_dir, kept_config, outputs, exc)
         for host in outputs.opened:  # what a sink did to the files it found (a resume's cut), said now
             for note in host.sink.notes():
                 print(textwrap.fill(f"mpsframe: {host.sink.name}: {note}", width=100, break_long_words=False),
@@ -203,6 +221,8 @@ def run_simulation(
             elif status_line:
                 rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
         outputs.emit(time.perf_counter(), final=True)
+    except ResumeError:  # refused before its first step: the run directory stays as it was
+        raise
     except StepFailure as exc:
         status, reason, message = "failed", "step_failure", failure_message(sim, exc)
     except OutputFailure as exc:

@@ -159,6 +159,28 @@ def test_a_failed_run_continues_only_with_a_change(mps, tmp_path):
     assert "remove_outside: true" in (out / rundir.CONFIG_FILE).read_text()
 
 
+def test_an_output_that_fails_to_open_leaves_the_run_as_it_was(mps, collapse, tmp_path):
+    """A resume whose output cannot open has not begun: one paragraph, exit 2, and the
+    summary, saved state and config as the stopped run left them, so a plain resume then
+    continues it."""
+    out = tmp_path / "run"
+    r = mps.run_cli("run", collapse, "--out", out, "--max-steps", "3", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    before = {name: (out / name).read_bytes() for name in (rundir.SUMMARY_FILE, rundir.CONFIG_FILE,
+                                                              rundir.FINAL_STATE_FILE)}
+    (tmp_path / "a_file").write_text("")
+    r = mps.run_cli("resume", out, "--no-progress", "--set", f"outputs=[{{type: vtk, directory: {tmp_path}/a_file/vtk}}]")
+    assert r.returncode == 2
+    said = mps.assert_one_paragraph_error(r.stderr.split("\n", 1)[1])  # after the 'continuing' line
+    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' failed to open: NotADirectoryError")
+    assert "Nothing of the run was changed" in said
+    assert {name: (out / name).read_bytes() for name in before} == before
+    r = mps.run_cli("resume", out, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((out / rundir.SUMMARY_FILE).read_text())
+    assert summary["status"] == "completed" and [s["status"] for s in summary["segments"]] == ["stopped", "completed"]
+
+
 @pytest.fixture(params=["collapse", "inflow"])
 def stepped_scene(request, collapse, tmp_path):
     """The collapse, or a dry channel whose inflow (0.45 m/s, 1.8 mm a 4 ms step at
