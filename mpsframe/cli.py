@@ -69,7 +69,7 @@ def cmd_run(args) -> int:
     from mpsframe.assembly import inspect as _views  # noqa: F401  (before the run: see _finish)
     from mpsframe.assembly import rundir
     from mpsframe.assembly.preflight import check_report_references, check_sinks_available, load_gauge_references
-    from mpsframe.assembly.run import run_simulation
+    from mpsframe.assembly.run import RunNotStarted, run_simulation
     from mpsframe.assembly.stop import StopRequest, handle_signals
 
     stop = StopRequest()
@@ -84,11 +84,17 @@ def cmd_run(args) -> int:
         if stop.is_set():
             print("mpsframe: interrupted before the run started; nothing was written", file=sys.stderr)
             return 128 + int(stop.signum)
+        was_empty_dir = out.is_dir() and not any(out.iterdir())
         rundir.create_run_dir(out, args.overwrite)
         print(f"mpsframe: run directory {out}", file=sys.stderr, flush=True)
         _note_lattice(res)
-        summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
-                                 startup_from_process_start=True)
+        try:
+            summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
+                                     startup_from_process_start=True)
+        except RunNotStarted as exc:  # an output could not open: nothing ran, nothing is kept
+            rundir.discard_run_dir(out, keep_dir=was_empty_dir)
+            gone = "is empty again" if was_empty_dir else "was removed"
+            raise rundir.RunDirError(f"{exc}; nothing was kept ({out} {gone}).") from None
     return _finish(summary, stop, out)
 
 

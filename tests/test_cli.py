@@ -138,6 +138,24 @@ def test_step_failure_exit_3(tmp_path, capsys, mps, tiny_scene):
     assert (out / "final_state.npz").is_file() and (out / "gauges.csv").is_file()
 
 
+@pytest.mark.parametrize("existing", [False, True])
+def test_an_output_that_cannot_open_keeps_nothing(tmp_path, capsys, tiny_scene, existing):
+    """An output that fails to open before the first step: one paragraph naming its key,
+    exit 2, and the run directory gone (or, given empty with --out, empty again)."""
+    out = tmp_path / "run"
+    if existing:
+        out.mkdir()
+    (tmp_path / "a_file").write_text("")
+    outputs = f"[{{type: snapshots_npz}}, {{type: vtk, directory: {tmp_path}/a_file/vtk}}]"
+    code = cli.main(["run", str(tiny_scene), "--out", str(out), "--no-progress", "--set", f"outputs={outputs}"])
+    cap = capsys.readouterr()
+    assert code == 2 and cap.out == ""
+    err = " ".join(cap.err.split())
+    assert "mpsframe: error: output 'vtk' (outputs.1) failed to open: NotADirectoryError" in err
+    assert "the run did not start; nothing was kept" in err and "Traceback" not in cap.err
+    assert (list(out.iterdir()) == []) if existing else not out.exists()
+
+
 def test_sigterm_exit_143(tmp_path, capsys, mps):
     plugin = tmp_path / "sigterm_sink.py"
     plugin.write_text(SIGNAL_SINK)

@@ -44,7 +44,10 @@ class Outputs:
     def __init__(self, sim: Simulation, res: Resolved):
         cfg = res.config
         self.sim = sim
-        sinks = implied_sinks(cfg, res.sinks) + list(res.sinks)
+        implied = implied_sinks(cfg, res.sinks)
+        sinks = implied + list(res.sinks)
+        # where each sink is declared: outputs.K for those the config lists, none for the implied CSV
+        self.keys = [None] * len(implied) + [f"outputs.{k}" for k in range(len(res.sinks))]
         self.hosts = [SinkHost(s, ScheduleClock(s.params, default_every_s=cfg.run.gauge_interval)) for s in sinks]
         self.wanted = [frozenset(s.fields_wanted()) for s in sinks]
         self.last_step = [-1] * len(sinks)
@@ -66,11 +69,12 @@ class Outputs:
         return any(w & set(VELOCITY_LAYER_FIELDS.values()) for w in self.wanted)
 
     def open(self, info: RunInfo) -> None:
-        for host in self.hosts:
+        for host, key in zip(self.hosts, self.keys):
             try:
                 host.open(info)
             except Exception as exc:
-                raise OutputFailure(f"output '{host.sink.name}' failed to open: {type(exc).__name__}: {exc}") from exc
+                where = f" ({key})" if key else ""
+                raise OutputFailure(f"output '{host.sink.name}'{where} failed to open: {type(exc).__name__}: {exc}") from exc
             self.opened.append(host)
 
     def next_time(self) -> float:

@@ -83,6 +83,11 @@ def _checkpoint(sim: Simulation, res: Resolved, clock: RunClock, outputs: Output
     rundir.write_summary(run_dir, summary)
 
 
+class RunNotStarted(rundir.RunDirError):
+    """An output failed to open before the first step of a new run; no summary or state
+    was written.  ``str()`` is one paragraph (the CLI removes what the run directory got)."""
+
+
 def _refuse_resume(run_dir: Path, kept_config: str, outputs: Outputs, exc: OutputFailure) -> None:
     """A continued run whose output fails to open has not begun: it closes what it opened,
     puts config.resolved.yaml back and leaves summary.json and the saved state as the
@@ -168,7 +173,8 @@ def run_simulation(
             outputs.open(info)
         except OutputFailure as exc:
             if resume is None:
-                raise
+                outputs.close(None)
+                raise RunNotStarted(f"{exc}; the run did not start") from None
             _refuse_resume(run_dir, kept_config, outputs, exc)
         for host in outputs.opened:  # what a sink did to the files it found (a resume's cut), said now
             for note in host.sink.notes():
@@ -221,7 +227,7 @@ def run_simulation(
             elif status_line:
                 rundir.write_summary(run_dir, make_summary("running", "", res, sim, clock, outputs, run_dir, "running"))
         outputs.emit(time.perf_counter(), final=True)
-    except ResumeError:  # refused before its first step: the run directory stays as it was
+    except (ResumeError, RunNotStarted):  # refused before its first step: no record of a run is written
         raise
     except StepFailure as exc:
         status, reason, message = "failed", "step_failure", failure_message(sim, exc)

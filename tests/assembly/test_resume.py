@@ -172,7 +172,7 @@ def test_an_output_that_fails_to_open_leaves_the_run_as_it_was(mps, collapse, tm
     r = mps.run_cli("resume", out, "--no-progress", "--set", f"outputs=[{{type: vtk, directory: {tmp_path}/a_file/vtk}}]")
     assert r.returncode == 2
     said = mps.assert_one_paragraph_error(r.stderr.split("\n", 1)[1])  # after the 'continuing' line
-    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' failed to open: NotADirectoryError")
+    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' (outputs.0) failed to open: NotADirectoryError")
     assert "Nothing of the run was changed" in said
     assert {name: (out / name).read_bytes() for name in before} == before
     r = mps.run_cli("resume", out, "--no-progress")
