@@ -88,11 +88,10 @@ class RunNotStarted(rundir.RunDirError):
     was written.  ``str()`` is one paragraph (the CLI removes what the run directory got)."""
 
 
-def _refuse_resume(run_dir: Path, kept_config: str, outputs: Outputs, exc: OutputFailure) -> None:
-    """A continued run whose output fails to open has not begun: it closes what it opened,
-    puts config.resolved.yaml back and leaves summary.json and the saved state as the
-    stopped run left them, so it can be resumed again once the output is fixed."""
-    outputs.close(None)
+def _refuse_resume(run_dir: Path, kept_config: str, exc: OutputFailure) -> None:
+    """A continued run whose output fails to open has not begun: config.resolved.yaml goes
+    back, and summary.json and the saved state stay as the stopped run left them, so it
+    can be resumed again once the output is fixed."""
     rundir.write_config(run_dir, kept_config)
     raise ResumeError(f"cannot resume {run_dir}: {exc}. Nothing of the run was changed (its summary, saved state and "
                       "config are as they were); fix the output (--set outputs=...) and resume it again.") from None
@@ -172,10 +171,10 @@ def run_simulation(
         try:
             outputs.open(info)
         except OutputFailure as exc:
+            outputs.close(None)  # those that opened
             if resume is None:
-                outputs.close(None)
                 raise RunNotStarted(f"{exc}; the run did not start") from None
-            _refuse_resume(run_dir, kept_config, outputs, exc)
+            _refuse_resume(run_dir, kept_config, exc)
         for host in outputs.opened:  # what a sink did to the files it found (a resume's cut), said now
             for note in host.sink.notes():
                 print(textwrap.fill(f"mpsframe: {host.sink.name}: {note}", width=100, break_long_words=False),

@@ -90,15 +90,9 @@ def discard_run_dir(path: Path, keep_dir: bool) -> None:
     """Remove what a run that never began wrote into ``path`` (created or emptied for it by
     :func:`create_run_dir`); the directory itself too unless ``keep_dir`` (it was there,
     empty, before)."""
-    path = Path(path)
-    if not keep_dir:
-        shutil.rmtree(path, ignore_errors=True)
-        return
-    for entry in path.iterdir():
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.rmtree(entry, ignore_errors=True)
-        else:
-            entry.unlink(missing_ok=True)
+    shutil.rmtree(path, ignore_errors=True)
+    if keep_dir:  # as create_run_dir leaves a replaced run's directory
+        Path(path).mkdir(parents=True, exist_ok=True)
 
 
 def write_config(run_dir: Path, yaml_text: str) -> Path:

@@ -41,7 +41,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, ClassVar, Mapping
+from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -346,11 +346,26 @@ def freeze(arrays: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
 
 
 # -- file helpers of the file sinks ------------------------------------------------------------
-def not_cut_note(path: Path, t: float, new: Path, exc: BaseException) -> str:
-    """What a recording sink says of an earlier segment's file it could not cut back to
-    ``t`` (s), the time a continued run resumed from: it stays as it was."""
-    return (f"{path.name} was not cut back to t = {t:.6g} s, where this run resumed ({type(exc).__name__}: {exc}); "
-            f"it is left as it was, and what it holds after that time {new.name} records again")
+def cut_earlier_segments(run: RunInfo, filename: str, new: Path, cut: Callable[[Path, float], Any]) -> list[str]:
+    """In a continued run, ``cut(path, t)`` each file of ``filename`` an earlier segment
+    recorded back to ``t = run.resumed_at`` (s); the notes of what was done: the
+    ``describe()`` of each cut that rewrote a file, and each file that could not be read,
+    which stays as it was (the run goes on; ``new`` records that time again)."""
+    notes: list[str] = []
+    if run.resumed_at is None:
+        return notes
+    t = run.resumed_at
+    for path in run.earlier_output_paths(filename):
+        try:
+            done = cut(path, t)
+        except Exception as exc:
+            notes.append(f"{path.name} was not cut back to t = {t:.6g} s, where this run resumed "
+                         f"({type(exc).__name__}: {exc}); it is left as it was, and what it holds after that "
+                         f"time {new.name} records again")
+            continue
+        if done.rewritten:
+            notes.append(done.describe())
+    return notes
 
 
 def open_csv_series(path: Path, header: str, t_column: int, resumed_at: float | None, eps: float = 1e-9):

@@ -49,7 +49,7 @@ import numpy as np
 from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
-from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable, not_cut_note
+from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable, cut_earlier_segments
 from mpsframe.sinks.registry import SINKS
 
 INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
@@ -109,8 +109,7 @@ class McapSink(Sink):
         self._f = None
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
-        self.cuts: list[Cut] = []  # what open() cut from the earlier segments' files
-        self.cut_failures: list[str] = []  # the earlier files it could not cut, and why
+        self.cut_notes: list[str] = []  # what open() did to the earlier segments' files
         self.counts: dict[str, int] = {"gauges": 0, "particles": 0, "clock": 0, **dict.fromkeys(self.measured_fields, 0)}
 
     @classmethod
@@ -130,7 +129,8 @@ class McapSink(Sink):
         self.path = run.output_path(p.filename)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         comp = {"none": CompressionType.NONE, "lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}[p.compression]
-        self.cuts = self._cut_earlier_segments(run, comp)
+        self.cut_notes = cut_earlier_segments(run, p.filename, self.path, lambda path, t: cut_after(
+            path, t, chunk_size=int(p.chunk_size_mb * 2**20), compression=comp, by_clock=p.log_time == "wall"))
         self._f = open(self.path, "wb")
         try:
             self._writer = Writer(self._f, chunk_size=int(p.chunk_size_mb * 2**20), compression=comp)
@@ -169,22 +169,8 @@ class McapSink(Sink):
         self._last_pos = self._f.tell()
         self._last_chunk_wall = time.monotonic()
 
-    def _cut_earlier_segments(self, run: RunInfo, compression) -> list["Cut"]:
-        """In a continued run, drop what the earlier segments' files hold past ``resumed_at``."""
-        p = self.params
-        if run.resumed_at is None:
-            return []
-        cuts = []
-        for path in run.earlier_output_paths(p.filename):
-            try:
-                cuts.append(cut_after(path, run.resumed_at, chunk_size=int(p.chunk_size_mb * 2**20),
-                                      compression=compression, by_clock=p.log_time == "wall"))
-            except Exception as exc:  # an unreadable earlier file stays as it is; the run goes on
-                self.cut_failures.append(not_cut_note(path, run.resumed_at, self.path, exc))
-        return [c for c in cuts if c.rewritten]
-
     def notes(self) -> list[str]:
-        return [c.describe() for c in self.cuts] + self.cut_failures
+        return list(self.cut_notes)
 
     def _log_time(self, t: float) -> int:
         return rm.time_ns(t) if self.params.log_time == "sim" else time.time_ns()

@@ -47,8 +47,9 @@ def playing_times(paths: Sequence[Path], topics: list[str] | None, published: se
     shifted so that it starts where the one before it ended.  On the ``sim`` base the
     segments follow each other in simulated time already."""
     start = last = None
-    for path in paths:
-        wall = mcap_sink.read_metadata(path).get("mpsframe.run", {}).get("time_base") == "wall"
+    for k, path in enumerate(paths):
+        # the first plays from its own start: only a later one's time base is read
+        wall = k > 0 and mcap_sink.read_metadata(path).get("mpsframe.run", {}).get("time_base") == "wall"
         shift = None
         for _, ch, msg in mcap_sink.iter_messages(path, topics=topics):
             if ch.topic not in published:

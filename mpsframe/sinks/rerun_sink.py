@@ -37,9 +37,9 @@ from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
 from mpsframe.sinks.base import (INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable,
-                                 not_cut_note)
+                                 cut_earlier_segments)
 from mpsframe.sinks.registry import SINKS
-from mpsframe.sinks.rrd_cut import RrdCut, cut_rrd_after
+from mpsframe.sinks.rrd_cut import cut_rrd_after
 
 INSTALL_HINT = "install the recording extra: pip install -e '.[record]'"
 
@@ -236,15 +236,14 @@ class RerunSink(Sink):
         self.path: Path | None = None
         self.velocity_fields = params.velocity_fields()
         self.measured_fields = params.measured_fields()
-        self.cuts: list[RrdCut] = []  # what open() cut from the earlier segments' files
-        self.cut_failures: list[str] = []  # the earlier files it could not cut, and why
+        self.cut_notes: list[str] = []  # what open() did to the earlier segments' files
 
     @classmethod
     def check_available(cls) -> None:
         require_rerun()
 
     def notes(self) -> list[str]:
-        return [c.describe() for c in self.cuts] + self.cut_failures
+        return list(self.cut_notes)
 
     def fields_wanted(self) -> frozenset[str]:
         return self.wants | frozenset(self.measured_fields)
@@ -253,16 +252,8 @@ class RerunSink(Sink):
         p = self.params
         self.path = run.output_path(p.filename)
         recording_id = p.recording_id or Path(run.run_dir).resolve().name
-        if run.resumed_at is not None:  # an earlier segment's frames past the resume point go
-            for path in run.earlier_output_paths(p.filename):
-                try:
-                    cut = cut_rrd_after(path, run.resumed_at, application_id=p.application_id,
-                                        recording_id=recording_id)
-                except Exception as exc:  # an unreadable earlier file stays as it is; the run goes on
-                    self.cut_failures.append(not_cut_note(path, run.resumed_at, self.path, exc))
-                    continue
-                if cut.rewritten:
-                    self.cuts.append(cut)
+        self.cut_notes = cut_earlier_segments(run, p.filename, self.path, lambda path, t: cut_rrd_after(
+            path, t, application_id=p.application_id, recording_id=recording_id))
         self._w = RerunWriter(
             self.path, application_id=p.application_id,
             recording_id=recording_id, dim=run.dim,
