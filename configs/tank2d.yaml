@@ -19,7 +19,7 @@ numerics:
   laplacian: corrected
   stages:
     gradient: {type: corrected, reference: min_dynamic}
-    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba, on every core (the corrected Laplacian is not symmetric)
+    solver: {type: pbicgstab}  # Jacobi-BiCGSTAB compiled by numba (a PPE this small on one thread; the corrected Laplacian is not symmetric)
     # inelastic collision of neighbours approaching closer than the lattice spacing:
     # damps the slow mode that otherwise grows in water at rest (README "Validation")
     collision: {type: pairwise, distance: 1.0}

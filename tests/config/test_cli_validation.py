@@ -106,7 +106,7 @@ def test_unknown_stage_parameter_lists_the_stages_parameters(tmp_path, capsys, m
     code, err = _main(capsys, ["check", mps.write_scene(tmp_path / "bad.yaml", scene)])
     msg = mps.assert_one_paragraph_error(err)
     assert code == 2
-    assert "numerics.stages.solver.sweeps" in msg and "The solver 'pbicgstab' takes: rtol, maxiter." in msg
+    assert "numerics.stages.solver.sweeps" in msg and "The solver 'pbicgstab' takes: rtol, maxiter, parallel_nonzeros." in msg
     assert "whole section" not in msg  # the type came from the file, not from --set
 
 

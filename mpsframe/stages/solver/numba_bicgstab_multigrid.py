@@ -20,7 +20,7 @@ from mpsframe.stages.base import BuildContext, SolveResult, Stage, vector_bytes
 from mpsframe.stages.registry import register
 from mpsframe.stages.solver.cell_multigrid import build_hierarchy, hierarchy_bytes_estimate
 from mpsframe.stages.solver.numba_bicgstab import BICGSTAB_VECTORS, right_preconditioned_bicgstab
-from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, judged_result
+from mpsframe.stages.solver.numba_kernels import NumbaKrylovParams, judged_result, solve_threads
 
 
 class MultigridParams(NumbaKrylovParams):
@@ -60,11 +60,12 @@ class NumbaBiCGSTABMultigrid(Stage):
             if b.size == 0:
                 return SolveResult(b.copy(), 0, 0.0, True)
             A = A.tocsr()
-            h = build_hierarchy(A.indptr, A.indices, A.data, positions, cell_m, p.max_coarse)
-            x, iterations, converged = bicgstab_multigrid(
-                A.indptr, A.indices, A.data, np.ascontiguousarray(b, dtype=np.float64),
-                np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, h, p.omega, p.sweeps, p.scale,
-            )
+            with solve_threads(A.nnz, p.parallel_nonzeros):
+                h = build_hierarchy(A.indptr, A.indices, A.data, positions, cell_m, p.max_coarse)
+                x, iterations, converged = bicgstab_multigrid(
+                    A.indptr, A.indices, A.data, np.ascontiguousarray(b, dtype=np.float64),
+                    np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, h, p.omega, p.sweeps, p.scale,
+                )
             return judged_result(A, x, b, iterations, converged, p.rtol)
 
         return solve

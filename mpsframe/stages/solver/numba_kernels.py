@@ -2,10 +2,15 @@
 
 Each parallel loop wakes the worker threads once, which on a PPE of 30k rows costs
 about as much as a vector update, so the products return the dot products the
-iterations need next from the same pass.
+iterations need next from the same pass.  A small system is solved on the calling
+thread alone (:func:`solve_threads`), where waking the workers would cost more than
+the work they share.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
+
+import numba
 import numpy as np
 from numba import njit, prange
 from pydantic import Field
@@ -14,9 +19,37 @@ from mpsframe.stages.base import SolveResult, StageParams
 from mpsframe.stages.solver.scipy_krylov import relative_residual
 
 
+# A system with fewer stored non-zeros than this is solved on one thread.  Measured on
+# the 2-core development machine (tools/bench_solver_threads.py), where a parallel loop
+# costs about 65 us to wake its sleeping worker (OMP_WAIT_POLICY=PASSIVE, mpsframe/__init__.py)
+# and 2 us on one thread: one thread was faster per iteration below about 240k
+# non-zeros in 2D (13 per row) and in 3D (30 per row), two threads from about 475k.
+PARALLEL_NONZEROS = 300_000
+
+
+@contextmanager
+def solve_threads(nnz: int, parallel_nonzeros: int):
+    """Run the enclosed solve on one numba thread when the matrix has fewer than
+    ``parallel_nonzeros`` non-zeros (thread counts are per calling thread in numba, so
+    this touches no other thread's loops); the count is restored afterwards."""
+    before = numba.get_num_threads()
+    if nnz >= parallel_nonzeros or before == 1:
+        yield before
+        return
+    numba.set_num_threads(1)
+    try:
+        yield 1
+    finally:
+        numba.set_num_threads(before)
+
+
 class NumbaKrylovParams(StageParams):
     rtol: float = Field(1e-8, gt=0, lt=1, description="relative residual |b - A x| / |b| to reach (1)")
     maxiter: int = Field(2000, gt=0, description="iteration cap")
+    parallel_nonzeros: int = Field(
+        PARALLEL_NONZEROS, ge=0,
+        description="a PPE with fewer stored non-zeros is solved on one thread, where waking the others would cost "
+                    "more than they share (0: always on every thread; tools/bench_solver_threads.py)")
 
 
 @njit(inline="always")
@@ -85,10 +118,11 @@ def krylov_solve_function(kernel, params: NumbaKrylovParams):
         if b.size == 0:
             return SolveResult(b.copy(), 0, 0.0, True)
         A = A.tocsr()
-        x, iterations, converged = kernel(
-            A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
-            np.ascontiguousarray(x0, dtype=np.float64), params.rtol, params.maxiter,
-        )
+        with solve_threads(A.nnz, params.parallel_nonzeros):
+            x, iterations, converged = kernel(
+                A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
+                np.ascontiguousarray(x0, dtype=np.float64), params.rtol, params.maxiter,
+            )
         return judged_result(A, x, b, iterations, converged, params.rtol)
 
     return solve
