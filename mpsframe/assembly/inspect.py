@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import Any, Mapping
 
+import numba
 import numpy as np
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
@@ -135,6 +136,19 @@ def inflow_lines(scene, buffers, t0: float, t1: float, fluid_x: np.ndarray | Non
     return out
 
 
+def threads_line(res: Resolved, ppe_nnz: int) -> str:
+    """How many threads numba's loops get, and whether the PPE solve keeps to one
+    (a numba solver's ``parallel_nonzeros``; stages/solver/numba_kernels.py)."""
+    threads = numba.get_num_threads()
+    text = f"threads    {threads} numba thread{'s' if threads != 1 else ''} (NUMBA_NUM_THREADS)"
+    limit = getattr(res.stages["solver"].params, "parallel_nonzeros", None)
+    if limit is not None and threads > 1:
+        where = "one thread, below" if ppe_nnz < limit else f"all {threads} threads, at or above"
+        text += (f"; the PPE, about {ppe_nnz:,} non-zeros at the start, is solved on {where} the solver's "
+                 f"parallel_nonzeros = {limit:,}")
+    return text
+
+
 def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     """The text of ``mpsframe check``: the resolved pipeline of ``res`` built as ``sim``."""
     cfg = res.config
@@ -168,6 +182,8 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append(f"  {kind:<13}{st.name:<22}{_fmt_params(st.params)}   [{origin}]")
     lines.append("")
     lines.append("phases     " + " -> ".join(sim.phase_names()))
+    mem = memory_estimate(sim)
+    lines.append(threads_line(res, mem["ppe_nnz"]))
     lines.append("")
     if sc.gauges:
         lines.append(f"gauges     window half-width {sc.gauge_window:g} l0 = {sc.gauge_window * l0:.4g} m, "
@@ -207,7 +223,6 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  + (f" and every {every:g} s of wall time, for 'mpsframe resume' after a kill "
                     "(run.checkpoint_every_wall_s)" if every is not None else " (run.checkpoint_every_wall_s: null)"))
     lines.append("")
-    mem = memory_estimate(sim)
     lines.append(f"memory     about {mem['total'] / MIB:.1f} MiB, plus about {RUNTIME_BASELINE_MIB} MiB for Python and "
                  f"numba: particle arrays {mem['particle_arrays'] / MIB:.2f} MiB, "
                  f"neighbour list {mem['neighbour_list'] / MIB:.2f} MiB ({mem['neighbours_per_particle']} candidates "

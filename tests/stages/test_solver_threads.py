@@ -95,3 +95,20 @@ def test_the_threshold_is_a_validated_solver_parameter(tmp_path, mps):
     else:
         raise AssertionError("a negative parallel_nonzeros was accepted")
 
+
+
+def test_check_says_where_the_ppe_is_solved(tmp_path, mps):
+    """`mpsframe check` names numba's thread count and, for a numba solver, whether the
+    PPE it estimates keeps to one thread (two numba threads, in a child process)."""
+    env = {"NUMBA_NUM_THREADS": "2"}
+    small = mps.write_scene(tmp_path / "small.yaml", mps.tiny_scene_dict(numerics={"stages": {"solver": {"type": "pcg"}}}))
+    r = mps.run_cli("check", small, env=env)
+    assert r.returncode == 0, r.stderr
+    line = next(x for x in r.stdout.splitlines() if x.startswith("threads"))
+    assert "2 numba threads" in line and "solved on one thread, below the solver's parallel_nonzeros = 300,000" in line
+    r = mps.run_cli("check", small, "--set", "numerics.stages.solver.parallel_nonzeros=100", env=env)
+    line = next(x for x in r.stdout.splitlines() if x.startswith("threads"))
+    assert "solved on all 2 threads, at or above the solver's parallel_nonzeros = 100" in line
+    r = mps.run_cli("check", small, "--set", "numerics.stages.solver={type: cg}", env=env)  # scipy: no such choice
+    line = next(x for x in r.stdout.splitlines() if x.startswith("threads"))
+    assert line.split() == ["threads", "2", "numba", "threads", "(NUMBA_NUM_THREADS)"]
