@@ -90,8 +90,10 @@ class RunNotStarted(rundir.RunDirError):
 
 def _refuse_resume(run_dir: Path, kept_config: str, exc: OutputFailure) -> None:
     """A continued run whose output fails to open has not begun: config.resolved.yaml goes
-    back, and summary.json and the saved state stay as the stopped run left them, so it
-    can be resumed again once the output is fixed."""
+    back, summary.json and the saved state stay as the stopped run left them, and the
+    files the other outputs had opened are gone (the caller removed them), so it can be
+    resumed again once the output is fixed.  (The CSV series and the recordings are cut
+    back to the saved state already, as the next resume would cut them.)"""
     rundir.write_config(run_dir, kept_config)
     raise ResumeError(f"cannot resume {run_dir}: {exc}. Nothing of the run was changed (its summary, saved state and "
                       "config are as they were); fix the output (--set outputs=...) and resume it again.") from None
@@ -168,12 +170,14 @@ def run_simulation(
             inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
         )
+        entries_before = rundir.entries_under(run_dir) if resume is not None else set()
         try:
             outputs.open(info)
         except OutputFailure as exc:
             outputs.close(None)  # those that opened
             if resume is None:
                 raise RunNotStarted(f"{exc}; the run did not start") from None
+            rundir.remove_entries_since(run_dir, entries_before)  # the new segments of the sinks that opened
             _refuse_resume(run_dir, kept_config, exc)
         for host in outputs.opened:  # what a sink did to the files it found (a resume's cut), said now
             for note in host.sink.notes():

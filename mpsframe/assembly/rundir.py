@@ -95,6 +95,21 @@ def discard_run_dir(path: Path, keep_dir: bool) -> None:
         Path(path).mkdir(parents=True, exist_ok=True)
 
 
+def entries_under(path: Path) -> set[Path]:
+    """Every file and directory below ``path`` (for :func:`remove_entries_since`)."""
+    return set(Path(path).rglob("*"))
+
+
+def remove_entries_since(path: Path, before: set[Path]) -> None:
+    """Remove what has appeared below ``path`` since ``before = entries_under(path)``:
+    the new segment files of a resume that was refused before its first step."""
+    for entry in sorted(entries_under(path) - before, key=lambda p: len(p.parts), reverse=True):
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            entry.unlink(missing_ok=True)
+
+
 def write_config(run_dir: Path, yaml_text: str) -> Path:
     path = Path(run_dir) / CONFIG_FILE
     write_text_atomic(path, yaml_text, fsync=True)

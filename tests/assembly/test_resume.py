@@ -160,21 +160,25 @@ def test_a_failed_run_continues_only_with_a_change(mps, tmp_path):
 
 
 def test_an_output_that_fails_to_open_leaves_the_run_as_it_was(mps, collapse, tmp_path):
-    """A resume whose output cannot open has not begun: one paragraph, exit 2, and the
-    summary, saved state and config as the stopped run left them, so a plain resume then
-    continues it."""
+    """A resume whose output cannot open has not begun: one paragraph, exit 2, the
+    summary, saved state and config as the stopped run left them, and nothing new in the
+    run directory from the outputs that did open, so a plain resume then continues it."""
     out = tmp_path / "run"
     r = mps.run_cli("run", collapse, "--out", out, "--max-steps", "3", "--no-progress")
     assert r.returncode == 0, r.stderr
     before = {name: (out / name).read_bytes() for name in (rundir.SUMMARY_FILE, rundir.CONFIG_FILE,
                                                               rundir.FINAL_STATE_FILE)}
+    entries = sorted(p.relative_to(out) for p in out.rglob("*"))
     (tmp_path / "a_file").write_text("")
-    r = mps.run_cli("resume", out, "--no-progress", "--set", f"outputs=[{{type: vtk, directory: {tmp_path}/a_file/vtk}}]")
+    # the first output opens (a new vtk/ with its particles.pvd), the second cannot
+    r = mps.run_cli("resume", out, "--no-progress", "--set",
+                    f"outputs=[{{type: vtk}}, {{type: vtk, directory: {tmp_path}/a_file/vtk}}]")
     assert r.returncode == 2
     said = mps.assert_one_paragraph_error(r.stderr.split("\n", 1)[1])  # after the 'continuing' line
-    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' (outputs.0) failed to open: NotADirectoryError")
+    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' (outputs.1) failed to open: NotADirectoryError")
     assert "Nothing of the run was changed" in said
     assert {name: (out / name).read_bytes() for name in before} == before
+    assert sorted(p.relative_to(out) for p in out.rglob("*")) == entries  # the opened vtk/ is gone again
     r = mps.run_cli("resume", out, "--no-progress")
     assert r.returncode == 0, r.stderr
     summary = json.loads((out / rundir.SUMMARY_FILE).read_text())
