@@ -9,6 +9,10 @@ import os
 import subprocess
 import sys
 
+import pytest
+
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.config.loader import ConfigError
 from mpsframe.stages.solver.numba_kernels import PARALLEL_NONZEROS
 
 CHILD = r"""
@@ -45,7 +49,7 @@ stage = mg.NumbaBiCGSTABMultigrid(mg.MultigridParams())
 class Ctx: l0, dim, re_lap = 1.0, 2, 2.1
 mg_solve = stage.build(Ctx())
 mg_always = mg.NumbaBiCGSTABMultigrid(mg.MultigridParams(parallel_nonzeros=0)).build(Ctx())
-for side in (8, 160):  # 64 rows; 25,600 rows of five entries, 128,000 non-zeros
+for side in (8, 160):  # 64 rows; 25,600 rows of the 5-point stencil, 127,360 non-zeros
     A = (sp.kron(sp.identity(side), sp.diags([-1.0, 4.0, -1.0], [-1, 0, 1], shape=(side, side)))
          + sp.diags([-1.0, -1.0], [-side, side], shape=(side * side, side * side))).tocsr()
     grid = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2) * 1.0
@@ -71,16 +75,13 @@ def test_a_small_system_is_solved_on_one_thread_and_a_large_one_on_all():
     # both; the failing 3-row solve: one
     assert out["krylov"] == [1, 2, 2, 1]
     assert out["after_failure"] == 2 and out["end"] == 2  # the count is given back, after a failure too
-    assert out["multigrid_nnz"] < PARALLEL_NONZEROS
+    assert out["multigrid_nnz"] == 127_360 < PARALLEL_NONZEROS
     assert out["multigrid"] == [1, 1, 2]
 
 
 def test_the_threshold_is_a_validated_solver_parameter(tmp_path, mps):
     """``numerics.stages.solver.parallel_nonzeros`` reaches the stage; a negative one is
     refused, naming the key."""
-    from mpsframe.assembly.resolve import resolve_file
-    from mpsframe.config.loader import ConfigError
-
     scene = mps.tiny_scene_dict(numerics={"stages": {"solver": {"type": "pbicgstab", "parallel_nonzeros": 0}}})
     res = resolve_file(mps.write_scene(tmp_path / "zero.yaml", scene), [])
     assert res.stages["solver"].params.parallel_nonzeros == 0
@@ -88,13 +89,8 @@ def test_the_threshold_is_a_validated_solver_parameter(tmp_path, mps):
         numerics={"stages": {"solver": {"type": "pcg"}}})), [])
     assert default.stages["solver"].params.parallel_nonzeros == PARALLEL_NONZEROS
     scene["numerics"]["stages"]["solver"]["parallel_nonzeros"] = -1
-    try:
+    with pytest.raises(ConfigError, match="numerics.stages.solver.parallel_nonzeros"):
         resolve_file(mps.write_scene(tmp_path / "negative.yaml", scene), [])
-    except ConfigError as exc:
-        assert "parallel_nonzeros" in str(exc)
-    else:
-        raise AssertionError("a negative parallel_nonzeros was accepted")
-
 
 
 def test_check_says_where_the_ppe_is_solved(tmp_path, mps):
