@@ -1,4 +1,4 @@
-"""Jacobi-preconditioned BiCGSTAB compiled with numba, on every core.
+"""Jacobi-preconditioned BiCGSTAB compiled with numba, on every core (a small system on one).
 
 The same iteration as scipy's ``bicgstab`` with ``preconditioner: jacobi`` (right
 preconditioning, converged on the true residual |b - A x| / |b|), for the

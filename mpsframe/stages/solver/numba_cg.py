@@ -1,4 +1,4 @@
-"""Jacobi-preconditioned conjugate gradients compiled with numba, on every core.
+"""Jacobi-preconditioned conjugate gradients compiled with numba, on every core (a small system on one).
 
 The same iteration as ``cg`` with ``preconditioner: jacobi`` (scipy), but the sparse
 matrix-vector product and the vector updates run in parallel loops without Python
