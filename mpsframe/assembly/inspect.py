@@ -25,6 +25,7 @@ from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
+from mpsframe.stages.solver.numba_kernels import keeps_to_one_thread
 
 
 def _point(p) -> str:
@@ -143,7 +144,8 @@ def threads_line(res: Resolved, ppe_nnz: int) -> str:
     text = f"threads    {threads} numba thread{'s' if threads != 1 else ''} (NUMBA_NUM_THREADS)"
     limit = getattr(res.stages["solver"].params, "parallel_nonzeros", None)
     if limit is not None and threads > 1:
-        where = "one thread, below" if ppe_nnz < limit else f"all {threads} threads, at or above"
+        where = ("one thread, below" if keeps_to_one_thread(ppe_nnz, limit, threads)
+                 else f"all {threads} threads, at or above")
         text += (f"; the PPE, about {ppe_nnz:,} non-zeros at the start, is solved on {where} the solver's "
                  f"parallel_nonzeros = {limit:,}")
     return text

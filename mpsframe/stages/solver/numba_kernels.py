@@ -27,13 +27,19 @@ from mpsframe.stages.solver.scipy_krylov import relative_residual
 PARALLEL_NONZEROS = 300_000
 
 
+def keeps_to_one_thread(nnz: int, parallel_nonzeros: int, threads: int) -> bool:
+    """Whether a solve of ``nnz`` stored non-zeros runs on one of numba's ``threads``
+    (:func:`solve_threads`; ``mpsframe check`` says which)."""
+    return threads > 1 and nnz < parallel_nonzeros
+
+
 @contextmanager
 def solve_threads(nnz: int, parallel_nonzeros: int):
     """Run the enclosed solve on one numba thread when the matrix has fewer than
     ``parallel_nonzeros`` non-zeros (thread counts are per calling thread in numba, so
     this touches no other thread's loops); the count is restored afterwards."""
     before = numba.get_num_threads()
-    if nnz >= parallel_nonzeros or before == 1:
+    if not keeps_to_one_thread(nnz, parallel_nonzeros, before):
         yield before
         return
     numba.set_num_threads(1)
