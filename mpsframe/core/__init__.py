@@ -3,3 +3,12 @@
 Imports numpy and numba only — nothing of mpsframe above it (DESIGN §1).  Kernels
 return status codes; the Python layers above raise.
 """
+import numba
+
+# Start numba's threading layer before any kernel is loaded from numba's cache.  A cached
+# kernel without parallel=True that calls one with it (build_neighbour_list, the Krylov
+# solvers) needs the layer's scheduling symbols, and numba loads them only when a parallel
+# kernel runs or is compiled: loaded first in a process, such a kernel stopped it with
+# "LLVM ERROR: Symbol not found: allocate_sched" or a segmentation fault (numba/numba#4807,
+# #10184).  Starting the layer costs a few milliseconds.
+numba.get_num_threads()
