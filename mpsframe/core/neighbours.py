@@ -101,7 +101,8 @@ def _room_for(buf, need):
     if need <= buf.shape[0]:
         return buf
     grown = np.empty(max(need, buf.shape[0] + buf.shape[0] // 2), dtype=np.int32)
-    grown[:buf.shape[0]] = buf
+    for k in range(buf.shape[0]):  # a loop: a slice copy compiles numba's shape checks (~3 s)
+        grown[k] = buf[k]
     return grown
 
 
