@@ -90,7 +90,7 @@ def cmd_run(args) -> int:
         _note_lattice(res)
         try:
             summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
-                                     startup_from_process_start=True)
+                                     startup_from_process_start=True, compile_ahead=True)
         except RunNotStarted as exc:  # an output could not open: nothing ran, nothing is kept
             rundir.discard_run_dir(out, keep_dir=was_empty_dir)
             gone = "is empty again" if was_empty_dir else "was removed"
@@ -162,7 +162,7 @@ def cmd_resume(args) -> int:
         print(f"mpsframe: continuing {out} from t = {point.t:.6g} s (step {point.step}){killed} to {end:g} s",
               file=sys.stderr, flush=True)
         summary = run_simulation(res, out, progress=not args.no_progress, stop=stop, gauge_references=refs,
-                                 startup_from_process_start=True, resume=point)
+                                 startup_from_process_start=True, resume=point, compile_ahead=True)
     return _finish(summary, stop, out)
 
 

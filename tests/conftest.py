@@ -23,6 +23,11 @@ import yaml
 if int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1:
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+# The suite's many small runs mostly find numba's cache warm; a helper compiling beside
+# each of them would only take the other worker's core (assembly/compile_ahead.py).
+# tests/assembly/test_compile_ahead.py turns it on where it tests it.
+os.environ.setdefault("MPSFRAME_COMPILE_AHEAD", "0")
+
 REPO = Path(__file__).resolve().parents[1]
 PLUGINS = REPO / "plugins"
 

@@ -382,6 +382,10 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     lines.append(f"  wall time     {_s(summary['wall_time_s'])} s; before the first step {_s(summary['startup_s'])} s "
                  f"(from {summary.get('startup_from', '?')}); build {_s(summary['compile_time_s'])} s; "
                  f"first step {_s(summary['first_step_s'])} s (numba compile or cache load)")
+    helper = ((summary.get("segments") or [{}])[-1]).get("compile_ahead") or {}
+    if helper.get("started"):
+        lines.append(f"  compiling     a helper process compiled the later phases' kernels beside the run for "
+                     f"{helper['ran_s']:.1f} s (run.compile_ahead; numba's cache was missing kernels)")
     lines.append(f"  speed         {_s(summary.get('steps_per_s'), '.4g')} steps/s, "
                  f"{_s(summary.get('particle_steps_per_s'), '.4g')} particle-steps/s (after the first step)")
     if summary.get("peak_memory_mib") is not None:

@@ -33,6 +33,7 @@ def memory_estimate(sim) -> dict[str, float]:
     sink writes while the solver hands over the next; ``sink_frames_worst`` is every
     sink's queue full, when a sink falls behind).
     With inflows, the fluid they bring by run.end_time is counted as if none left."""
+    from mpsframe.assembly.pipeline import list_radii
     from mpsframe.core.lattice import stencil_offsets
 
     ctx, cfg = sim.ctx, sim.res.config
@@ -46,18 +47,17 @@ def memory_estimate(sim) -> dict[str, float]:
     if cfg.numerics.courant is not None:  # as choose_dt cuts it at that speed
         dt = min(dt, cfg.numerics.courant * cfg.numerics.l0 / speed)
     skin = 2.0 * dt * (speed + g * dt)
-    r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
+    r_max, r_near, two = list_radii(ctx)  # the pipeline's lists
     per_particle = len(stencil_offsets(ctx.dim, ctx.l0, r_max + skin))
     counts = sim.particles.counts()
     rows = counts["fluid"] + entering
     with_skin = rows * per_particle * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
-    r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)  # as the pipeline's restricted list
-    if r_near < 0.9 * r_max:
+    if two:
         with_skin += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near + skin)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     # the same lists without the skin, from the collision to the correction (pipeline.pairs_at_r_star),
     # and the byte per pair of the skin list that picks them
     at_r_star = rows * len(stencil_offsets(ctx.dim, ctx.l0, r_max)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
-    if r_near < 0.9 * r_max:
+    if two:
         at_r_star += rows * len(stencil_offsets(ctx.dim, ctx.l0, r_near)) * NEIGHBOUR_INDEX_BYTES + (n + 1) * 8
     # the search holds its pairs twice while it copies them from its chunks' buffers to the lists
     nbr = max(2 * with_skin, with_skin + at_r_star + rows * per_particle)

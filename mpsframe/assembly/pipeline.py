@@ -252,6 +252,17 @@ def build_simulation(res: Resolved) -> Simulation:
     return sim
 
 
+def list_radii(ctx: BuildContext) -> tuple[float, float, bool]:
+    """The neighbour lists' radii (m) and whether there are two lists: every stage's
+    pairs lie within the first; number density, free surface, source, gradient,
+    collision, shifting, friction and wall clearance reach no farther than the second,
+    which is kept as a list of its own where it is much shorter (in 3D the Laplacian's
+    radius holds 3x the pairs)."""
+    r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
+    r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)
+    return r_max, r_near, r_near < 0.9 * r_max
+
+
 def _assemble_phases(sim: Simulation) -> list[Phase]:
     res, ctx, st = sim.res, sim.ctx, sim.state
     cfg = res.config
@@ -259,11 +270,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     stages = res.stages
     weight = ctx.kernel
     dim = ctx.dim
-    r_max = max(ctx.re_n, ctx.re_grad, ctx.re_lap)
-    # the stages' list: number density, free surface, source, gradient, collision,
-    # shifting, friction and wall clearance reach no farther than this (m)
-    r_near = max(ctx.re_n, ctx.re_grad, 2.0 * ctx.l0)
-    two = r_near < 0.9 * r_max  # two lists: in 3D the Laplacian's radius holds 3x the pairs
+    r_max, r_near, two = list_radii(ctx)
     lo = np.asarray(cfg.scene.domain.min, float)
     hi = np.asarray(cfg.scene.domain.max, float)
     gravity = ctx.gravity
@@ -356,7 +363,8 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
     def list_valid_here():
         """Rebuild the step's list with the common skin if a particle has outrun its own
         since the list was built; the same list then as with LOCAL_SKIN_FACTOR = None."""
-        if not lists["local"] or count_outrun(st["x"], lists["x_built"], lists["skin"]) == 0:
+        # no list of the neighbours phase (compile_ahead's lists): nothing to check
+        if not lists.get("local") or count_outrun(st["x"], lists["x_built"], lists["skin"]) == 0:
             return
         give_every_particle_the_common_skin()
         sim.nbrs = sim.near = None

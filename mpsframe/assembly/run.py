@@ -25,6 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from mpsframe.assembly import compile_ahead as compile_ahead_helper
 from mpsframe.assembly import rundir
 from mpsframe.assembly.memory import memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import OutputFailure, Outputs
@@ -100,6 +101,17 @@ def _refuse_resume(run_dir: Path, kept_config: str, exc: OutputFailure) -> None:
 
 
 # -- the loop ----------------------------------------------------------------------------------------
+def _watch_compiles(res: Resolved, sim: Simulation, run_dir: Path):
+    """The watch that starts the helper at the run's first compilation (or None), and
+    what the summary says of it until it is stopped."""
+    start, why_not = compile_ahead_helper.wanted(res.config.run.compile_ahead)
+    if not start:
+        return None, {"started": False, "why_not": why_not}
+    watch = compile_ahead_helper.CompileAhead(run_dir / rundir.CONFIG_FILE, res.config.numerics.l0,
+                                              res.config.scene.dimension, sim.state.n)
+    return watch, None
+
+
 def run_simulation(
     res: Resolved,
     run_dir: Path,
@@ -112,6 +124,7 @@ def run_simulation(
     stream=None,
     startup_from_process_start: bool = False,
     resume: ResumePoint | None = None,
+    compile_ahead: bool = False,
 ) -> dict[str, Any]:
     """Run ``res`` into the existing directory ``run_dir``; returns the summary.
 
@@ -121,7 +134,9 @@ def run_simulation(
     wall_time_s from the process start (the CLI) instead of from this call.  A
     StepFailure or a failing sink gives status "failed"; other exceptions are re-raised
     after the summary is written.  ``resume``: continue that stopped run's state in its
-    own ``run_dir`` (the sinks append; the summary adds a segment).
+    own ``run_dir`` (the sinks append; the summary adds a segment).  ``compile_ahead``:
+    start the helper process of :mod:`mpsframe.assembly.compile_ahead` where
+    ``run.compile_ahead`` and the machine allow it (the CLI).
     """
     clock = RunClock(time.perf_counter(), process_age_s() if startup_from_process_start else None)
     if resume is not None:
@@ -150,9 +165,12 @@ def run_simulation(
     bar = None
     pending: BaseException | None = None
     step_start: StepStart | None = None  # the state before the step being taken
+    helper: compile_ahead_helper.CompileAhead | None = None
     try:
         if sim is None:
             sim = build_simulation(res)
+        if compile_ahead:
+            helper, clock.compile_ahead = _watch_compiles(res, sim, run_dir)
         warning = memory_warning(sim, memory_for_this_run_mib())  # before the step allocates its lists and PPE
         if warning:
             print(textwrap.fill("mpsframe: note: " + warning, width=100, break_long_words=False), file=stream,
@@ -217,6 +235,8 @@ def run_simulation(
             if first_step:
                 clock.first_step_end = time.perf_counter()
                 slow_start.cancel()
+                if helper is not None:  # every kernel the run needs is compiled now
+                    clock.compile_ahead, helper = helper.stop(), None
                 clock.first_step_phases = {k: v - timers_before.get(k, 0.0) for k, v in sim.timers.items()}
                 bar.start(sim.t, sim.step_index)  # rates and ETA without the first (compiling) step
             wall = time.perf_counter()
@@ -246,6 +266,8 @@ def run_simulation(
             status, reason, message = "failed", "error", f"{type(exc).__name__}: {exc}"
     finally:
         slow_start.cancel()
+        if helper is not None:
+            clock.compile_ahead = helper.stop()
         clock.loop_end = time.perf_counter()
         if bar is not None:
             bar.close()

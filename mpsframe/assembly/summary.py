@@ -69,6 +69,8 @@ class RunClock:
     steps_before: int = 0  # steps of the earlier segments of a resumed run
     previous: dict[str, Any] | None = None  # the summary those segments left
     changes: tuple[str, ...] = ()  # --set overrides of this resumed segment
+    # whether a helper process compiled ahead of this segment and how it ended (assembly/compile_ahead.py)
+    compile_ahead: dict[str, Any] | None = None
 
 
 
@@ -95,6 +97,8 @@ def make_summary(status: str, message: str, res: Resolved, sim: Simulation | Non
                "peak_memory_mib": peak_memory_mib()}
     if clock.changes:
         segment["changes"] = list(clock.changes)
+    if clock.compile_ahead is not None:
+        segment["compile_ahead"] = dict(clock.compile_ahead)
     earlier = list(earlier_segments(clock.previous)) if clock.previous else []
     n = sim.state.n if sim else 0
     counts = sim.particles.counts() if sim else {}

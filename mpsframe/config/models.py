@@ -534,6 +534,10 @@ class Run(Strict):
     gauge_interval: float = Field(0.01, gt=0, description="gauge sampling interval of simulated time, s")
     max_steps: int | None = Field(None, gt=0, description="stop after this many steps")
     progress: bool = Field(True, description="show a progress bar")
+    compile_ahead: bool = Field(
+        True, description="with two cores or more, a helper process compiles the step's later numba kernels while "
+        "the run compiles its first ones (a first run on a machine, whose numba cache is empty); the run stops it "
+        "after its first step")
     checkpoint_every_wall_s: float | None = Field(
         600.0, gt=0, description="wall seconds between saves of the resumable state (final_state.npz) while the "
         "run goes, so that a killed run can be continued with 'mpsframe resume'; null: saved only when the run ends")

@@ -76,3 +76,14 @@ def test_the_phases_keep_the_first_step_apart():
     # a summary written before the first step was kept apart: the totals, as they were shown
     del summary["first_step_phase_s"]
     assert "    neighbours                 20.000   50.0%" in summary_table(summary)
+
+
+def test_a_helper_that_compiled_ahead_is_named():
+    summary = _summary(150)
+    assert "compiling" not in summary_table(summary)
+    summary["segments"] = [{"compile_ahead": {"started": False, "why_not": "MPSFRAME_COMPILE_AHEAD=0"}}]
+    assert "compiling" not in summary_table(summary)
+    summary["segments"] = [{"compile_ahead": {"started": True, "finished_by_itself": False, "exit_code": None,
+                                              "ran_s": 27.34}}]
+    assert "  compiling     a helper process compiled the later phases' kernels beside the run for 27.3 s" \
+        in summary_table(summary)
