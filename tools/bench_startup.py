@@ -9,6 +9,12 @@ first step: numba compilation or cache load), their sum, ``compile_time_s`` (bui
 the process wall time.  Goal: a warm run under 5 s until its first step is done.
 
     python tools/bench_startup.py [--config scene.yaml] [--steps 3] [--out bench.json]
+        [--variant "KEY=VALUE; ..." ...] [--rounds R]
+
+Each ``--variant`` is a set of ``--set`` overrides for the runs ("" for the config as it
+is), e.g. ``--variant run.compile_ahead=false --variant ""``; ``--rounds R`` takes the
+fresh and the warm run of every variant R times, the variants in turn within a round, so
+that a slow spell of the machine falls on all of them.
 
 Without --config a 2D tank of 10 x 10 fluid particles (l0 = 0.05 m) is used.
 """
@@ -39,10 +45,12 @@ TINY = {
 }
 
 
-def run_once(config: Path, out: Path, cache_dir: Path, steps: int) -> dict:
+def run_once(config: Path, out: Path, cache_dir: Path, steps: int, sets: list[str] = ()) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir), PYTHONUNBUFFERED="1")
     cmd = [sys.executable, "-m", "mpsframe.cli", "run", str(config), "--out", str(out), "--no-progress",
            "--max-steps", str(steps)]
+    for item in sets:
+        cmd += ["--set", item]
     t0 = time.perf_counter()
     r = subprocess.run(cmd, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -54,7 +62,21 @@ def run_once(config: Path, out: Path, cache_dir: Path, steps: int) -> dict:
         "until_first_step_done_s": (s["startup_s"] or 0.0) + (s["first_step_s"] or 0.0),
         "compile_time_s": s["compile_time_s"], "process_wall_s": wall, "steps": s["steps"],
         "particles": sum(s["particles"].values()),
+        "compile_ahead": s["segments"][-1].get("compile_ahead"),
     }
+
+
+def parse_variant(text: str) -> list[str]:
+    """``"a.b=1; c=x"`` -> ``["a.b=1", "c=x"]`` (';'-separated, as bench_step's, so that a
+    YAML value may hold spaces and commas); each item must be KEY=VALUE."""
+    items = [item.strip() for item in text.split(";") if item.strip()]
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"--variant {text!r}: {item!r} is not KEY=VALUE")
+    return items
+
+
+COLS = ("startup_s", "first_step_s", "until_first_step_done_s", "compile_time_s", "process_wall_s")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -62,23 +84,37 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", type=Path, help="scene file (default: a tiny 2D tank)")
     ap.add_argument("--steps", type=int, default=3, help="steps per run (default 3)")
     ap.add_argument("--out", type=Path, help="also write the results as JSON here")
+    ap.add_argument("--variant", action="append", default=None,
+                    help='\';\'-separated KEY=VALUE overrides of one variant ("" for none); repeatable')
+    ap.add_argument("--rounds", type=int, default=1, help="fresh and warm runs of each variant (default 1)")
     args = ap.parse_args(argv)
+    try:
+        variants = [parse_variant(v) for v in (args.variant or [""])]
+    except ValueError as exc:
+        ap.error(str(exc))
+    if args.rounds < 1:
+        ap.error("--rounds must be at least 1")
+    by_variant = [[] for _ in variants]
     with tempfile.TemporaryDirectory(prefix="mpsframe-bench-") as tmp:
         tmp = Path(tmp)
         config = args.config
         if config is None:
             config = tmp / "tiny.yaml"
             config.write_text(yaml.safe_dump(TINY, sort_keys=False))
-        cache = tmp / "numba_cache"
-        results = {
-            "fresh": run_once(config, tmp / "run_fresh", cache, args.steps),
-            "warm": run_once(config, tmp / "run_warm", cache, args.steps),
-        }
-    cols = ("startup_s", "first_step_s", "until_first_step_done_s", "compile_time_s", "process_wall_s")
-    print(f"{'cache':<7}" + "".join(f"{c:>25}" for c in cols))
-    for name, r in results.items():
-        print(f"{name:<7}" + "".join(f"{r[c]:>25.2f}" for c in cols))
-    warm = results["warm"]
+        for k in range(args.rounds):
+            for i, sets in enumerate(variants):
+                cache = tmp / f"numba_cache_{k}_{i}"  # empty: the fresh run compiles everything
+                by_variant[i].append({
+                    "fresh": run_once(config, tmp / f"run_{k}_{i}_fresh", cache, args.steps, sets),
+                    "warm": run_once(config, tmp / f"run_{k}_{i}_warm", cache, args.steps, sets),
+                })
+    print(f"{'variant':<32}{'round':>6}{'cache':>7}" + "".join(f"{c:>25}" for c in COLS))
+    for sets, rounds in zip(variants, by_variant):
+        for k, results in enumerate(rounds):
+            for name, r in results.items():
+                print(f"{'; '.join(sets) or '(as configured)':<32}{k + 1:>6}{name:>7}"
+                      + "".join(f"{r[c]:>25.2f}" for c in COLS))
+    warm = by_variant[0][0]["warm"]
     verdict = {
         "goal_s": GOAL_S,
         "warm_startup_under_goal": warm["startup_s"] < GOAL_S,
@@ -86,9 +122,12 @@ def main(argv: list[str] | None = None) -> int:
     }
     print(f"goal: a warm run under {GOAL_S:g} s before stepping -- startup {warm['startup_s']:.2f} s "
           f"({'met' if verdict['warm_startup_under_goal'] else 'missed'}), until the first step is done "
-          f"{warm['until_first_step_done_s']:.2f} s ({'met' if verdict['warm_until_first_step_done_under_goal'] else 'missed'})")
+          f"{warm['until_first_step_done_s']:.2f} s ({'met' if verdict['warm_until_first_step_done_under_goal'] else 'missed'})"
+          f" (the first variant's first round)")
     report = {"config": str(args.config or "built-in tiny tank"), "steps": args.steps, "python": sys.version.split()[0],
-              "cpu_count": os.cpu_count(), "results": results, **verdict}
+              "cpu_count": os.cpu_count(), "usable_cores": len(os.sched_getaffinity(0)),
+              "rounds": args.rounds, "results": by_variant[0][0],
+              "variants": [{"sets": sets, "rounds": rounds} for sets, rounds in zip(variants, by_variant)], **verdict}
     if args.out:
         args.out.write_text(json.dumps(report, indent=2) + "\n")
         print(f"wrote {args.out}")
