@@ -394,7 +394,9 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     lines.extend(_phase_lines(summary))
     sol = summary.get("solver") or {}
     if sol.get("solves"):
-        lines.append(f"  solver        {sol['solves']} solves, iterations mean {sol['iterations_mean']:.1f}, "
+        alone = sol.get("one_thread_solves") or 0
+        on_one = f" ({alone} on one numba thread)" if alone else ""
+        lines.append(f"  solver        {sol['solves']} solves{on_one}, iterations mean {sol['iterations_mean']:.1f}, "
                      f"max {sol['iterations_max']}, max relative residual {sol['relative_residual_max']:.2g}")
     sinks = summary.get("sinks") or {}
     if sinks:

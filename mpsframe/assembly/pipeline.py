@@ -71,9 +71,12 @@ class SolverStats:
     residual_max: float = 0.0
     unknowns_last: int = 0
     nonzeros_last: int = 0
+    one_thread_solves: int = 0  # of a numba solver's, those below its parallel_nonzeros
 
-    def add(self, iterations: int, residual: float, unknowns: int, nonzeros: int = 0) -> None:
+    def add(self, iterations: int, residual: float, unknowns: int, nonzeros: int = 0,
+            threads: int | None = None) -> None:
         self.solves += 1
+        self.one_thread_solves += int(threads == 1)
         self.iterations_total += iterations
         self.iterations_max = max(self.iterations_max, iterations)
         self.residual_max = max(self.residual_max, residual)
@@ -85,7 +88,7 @@ class SolverStats:
         """The inverse of :meth:`as_dict` (a resumed run continues the counts)."""
         return cls(int(d.get("solves", 0)), int(d.get("iterations_total", 0)), int(d.get("iterations_max", 0)),
                    float(d.get("relative_residual_max") or 0.0), int(d.get("unknowns_last", 0)),
-                   int(d.get("nonzeros_last", 0)))
+                   int(d.get("nonzeros_last", 0)), int(d.get("one_thread_solves", 0)))
 
     def as_dict(self) -> dict:
         return {
@@ -96,6 +99,7 @@ class SolverStats:
             "relative_residual_max": self.residual_max,
             "unknowns_last": self.unknowns_last,
             "nonzeros_last": self.nonzeros_last,
+            "one_thread_solves": self.one_thread_solves,
         }
 
 
@@ -477,7 +481,7 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
         x0 = np.empty(rows.shape[0])
         gather_pressure(st["p"], rows, x0)
         result = solve(A, b, x0, st["x"][rows]) if solver_uses_positions else solve(A, b, x0)
-        sim.solver_stats.add(result.iterations, result.residual, rows.shape[0], A.nnz)
+        sim.solver_stats.add(result.iterations, result.residual, rows.shape[0], A.nnz, result.threads)
         if not result.converged:
             raise StepFailure(
                 "solver",

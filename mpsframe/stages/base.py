@@ -98,3 +98,4 @@ class SolveResult(NamedTuple):
     iterations: int
     residual: float  # relative residual |b - A x| / |b|
     converged: bool
+    threads: int | None = None  # the numba threads the solve ran on (None: the stage does not say)

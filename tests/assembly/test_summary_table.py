@@ -87,3 +87,12 @@ def test_a_helper_that_compiled_ahead_is_named():
                                               "ran_s": 27.34}}]
     assert "  compiling     a helper process compiled the later phases' kernels beside the run for 27.3 s" \
         in summary_table(summary)
+
+
+def test_the_solves_on_one_thread_are_named():
+    summary = _summary(150)
+    summary["solver"] = {"solves": 10, "iterations_mean": 5.0, "iterations_max": 7, "relative_residual_max": 1e-9,
+                         "one_thread_solves": 0}
+    assert "  solver        10 solves, iterations mean 5.0" in summary_table(summary)
+    summary["solver"]["one_thread_solves"] = 8
+    assert "  solver        10 solves (8 on one numba thread), iterations mean 5.0" in summary_table(summary)

@@ -32,9 +32,9 @@ big = nk.PARALLEL_NONZEROS
 out = {"start": numba.get_num_threads()}
 for rows in (10, big):
     eye = sp.identity(rows, format="csr")
-    solve(eye, np.ones(rows), np.ones(rows))
+    out.setdefault("reported", []).append(solve(eye, np.ones(rows), np.ones(rows)).threads)
 always = nk.krylov_solve_function(kernel, nk.NumbaKrylovParams(parallel_nonzeros=0))
-always(sp.identity(10, format="csr"), np.ones(10), np.ones(10))
+out["reported"].append(always(sp.identity(10, format="csr"), np.ones(10), np.ones(10)).threads)
 try:
     solve(sp.identity(3, format="csr"), np.ones(3), np.ones(3))
 except FloatingPointError:
@@ -53,8 +53,8 @@ for side in (8, 160):  # 64 rows; 25,600 rows of the 5-point stencil, 127,360 no
     A = (sp.kron(sp.identity(side), sp.diags([-1.0, 4.0, -1.0], [-1, 0, 1], shape=(side, side)))
          + sp.diags([-1.0, -1.0], [-side, side], shape=(side * side, side * side))).tocsr()
     grid = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2) * 1.0
-    mg_solve(A, np.ones(side * side), np.zeros(side * side), grid)
-mg_always(A, np.ones(side * side), np.zeros(side * side), grid)
+    out.setdefault("mg_reported", []).append(mg_solve(A, np.ones(side * side), np.zeros(side * side), grid).threads)
+out["mg_reported"].append(mg_always(A, np.ones(side * side), np.zeros(side * side), grid).threads)
 out["multigrid_nnz"] = int(A.nnz)
 out["end"] = numba.get_num_threads()
 print(json.dumps(out))
@@ -74,6 +74,7 @@ def test_a_small_system_is_solved_on_one_thread_and_a_large_one_on_all():
     # 10 non-zeros: one thread; PARALLEL_NONZEROS of them: both; 10 with parallel_nonzeros 0:
     # both; the failing 3-row solve: one
     assert out["krylov"] == [1, 2, 2, 1]
+    assert out["reported"] == [1, 2, 2] and out["mg_reported"] == [1, 1, 2]  # SolveResult.threads says so
     assert out["after_failure"] == 2 and out["end"] == 2  # the count is given back, after a failure too
     assert out["multigrid_nnz"] == 127_360 < PARALLEL_NONZEROS
     assert out["multigrid"] == [1, 1, 2]

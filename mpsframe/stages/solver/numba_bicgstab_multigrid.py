@@ -60,12 +60,12 @@ class NumbaBiCGSTABMultigrid(Stage):
             if b.size == 0:
                 return SolveResult(b.copy(), 0, 0.0, True)
             A = A.tocsr()
-            with solve_threads(A.nnz, p.parallel_nonzeros):
+            with solve_threads(A.nnz, p.parallel_nonzeros) as threads:
                 h = build_hierarchy(A.indptr, A.indices, A.data, positions, cell_m, p.max_coarse)
                 x, iterations, converged = bicgstab_multigrid(
                     A.indptr, A.indices, A.data, np.ascontiguousarray(b, dtype=np.float64),
                     np.ascontiguousarray(x0, dtype=np.float64), p.rtol, p.maxiter, h, p.omega, p.sweeps, p.scale,
                 )
-            return judged_result(A, x, b, iterations, converged, p.rtol)
+            return judged_result(A, x, b, iterations, converged, p.rtol, threads)
 
         return solve

@@ -108,12 +108,12 @@ def dot(a, b):
     return s
 
 
-def judged_result(A, x, b, iterations, converged, rtol: float) -> SolveResult:
+def judged_result(A, x, b, iterations, converged, rtol: float, threads: int | None = None) -> SolveResult:
     """A compiled Krylov kernel's answer as a SolveResult: the recursive residual can
     drift from the true one, so the true |b - A x| / |b| is reported and must be within
-    10 rtol for the solve to count as converged."""
+    10 rtol for the solve to count as converged.  ``threads``: what it ran on."""
     residual = relative_residual(A, x, b)
-    return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * rtol)
+    return SolveResult(x, int(iterations), residual, bool(converged) and residual <= 10 * rtol, threads)
 
 
 def krylov_solve_function(kernel, params: NumbaKrylovParams):
@@ -124,11 +124,11 @@ def krylov_solve_function(kernel, params: NumbaKrylovParams):
         if b.size == 0:
             return SolveResult(b.copy(), 0, 0.0, True)
         A = A.tocsr()
-        with solve_threads(A.nnz, params.parallel_nonzeros):
+        with solve_threads(A.nnz, params.parallel_nonzeros) as threads:
             x, iterations, converged = kernel(
                 A.indptr, A.indices, A.data, A.diagonal(), np.ascontiguousarray(b, dtype=np.float64),
                 np.ascontiguousarray(x0, dtype=np.float64), params.rtol, params.maxiter,
             )
-        return judged_result(A, x, b, iterations, converged, params.rtol)
+        return judged_result(A, x, b, iterations, converged, params.rtol, threads)
 
     return solve
