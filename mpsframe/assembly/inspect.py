@@ -16,7 +16,7 @@ import numpy as np
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from mpsframe.assembly import rundir
+from mpsframe.assembly import compile_ahead, rundir
 from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, memory_estimate, memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
@@ -151,6 +151,19 @@ def threads_line(res: Resolved, ppe_nnz: int) -> str:
     return text
 
 
+def compile_line(res: Resolved, particles: int) -> str:
+    """Whether a run that finds numba's cache short of kernels compiles them in two
+    processes (assembly/compile_ahead.py), and at which l0 the helper builds the scene."""
+    start, why_not = compile_ahead.wanted(res.config.run.compile_ahead)
+    if not start:
+        return f"compiling  kernels missing from numba's cache are compiled by the run alone ({why_not})"
+    num = res.config.numerics
+    helper_l0 = compile_ahead.helper_l0(num.l0, res.config.scene.dimension, particles)
+    at = f"the scene at l0 = {helper_l0:.3g} m" if helper_l0 != num.l0 else "the same scene"
+    return ("compiling  kernels missing from numba's cache (a first run) are compiled by the run and a helper "
+            f"process beside it, the later phases' on {at} (run.compile_ahead)")
+
+
 def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     """The text of ``mpsframe check``: the resolved pipeline of ``res`` built as ``sim``."""
     cfg = res.config
@@ -186,6 +199,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append("phases     " + " -> ".join(sim.phase_names()))
     mem = memory_estimate(sim)
     lines.append(threads_line(res, mem["ppe_nnz"]))
+    lines.append(compile_line(res, sim.state.n))
     lines.append("")
     if sc.gauges:
         lines.append(f"gauges     window half-width {sc.gauge_window:g} l0 = {sc.gauge_window * l0:.4g} m, "

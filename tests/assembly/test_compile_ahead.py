@@ -141,3 +141,17 @@ def test_a_run_after_the_helper_loads_the_late_phases_kernels_from_the_cache(tmp
     compiled = set(json.loads(probe.stdout.strip().splitlines()[-1]))
     assert RUNS_KERNELS <= compiled  # the run's own part: the cache was empty before the helper
     assert not compiled & HELPERS_KERNELS, compiled & HELPERS_KERNELS
+
+
+def test_check_says_whether_a_first_run_compiles_in_two_processes(tiny_scene, mps, monkeypatch):
+    monkeypatch.setattr(compile_ahead, "usable_cores", lambda: 2)  # in this process only: the CLI's are real
+    r = mps.run_cli("check", tiny_scene)  # the suite's MPSFRAME_COMPILE_AHEAD=0 (conftest)
+    assert r.returncode == 0, r.stderr
+    assert ("compiling  kernels missing from numba's cache are compiled by the run alone (MPSFRAME_COMPILE_AHEAD=0)"
+            in r.stdout)
+    from mpsframe.assembly.inspect import compile_line
+    monkeypatch.setenv(compile_ahead.ENVIRONMENT_SWITCH, "1")
+    assert compile_line(resolve_file(tiny_scene), 200).endswith(
+        "the later phases' on the same scene (run.compile_ahead)")
+    many = 8 * compile_ahead.HELPER_PARTICLES  # 2D: the helper's spacing sqrt(8) times the run's 0.05 m
+    assert "on the scene at l0 = 0.141 m" in compile_line(resolve_file(tiny_scene), many)
