@@ -4,8 +4,9 @@ A run's first step on a machine whose numba cache is empty compiles every kernel
 its scene in turn, one core busy and the others idle: about a minute for
 ``configs/collapse2d.yaml`` (docs/performance.md).  ``run.compile_ahead`` starts a
 helper process beside the run (``python -m mpsframe.assembly.compile_ahead``).  It
-builds the same scene, coarsened to at most ``HELPER_PARTICLES`` particles (numba
-compiles for types, not sizes), and runs the step's phases from the last one backwards.
+builds the same scene, at a coarser l0 where it holds more than ``HELPER_PARTICLES``
+particles (numba compiles for types, not sizes; bend90 at l0 = 0.02 m becomes 42,180
+particles at 0.063 m), and runs the step's phases from the last one backwards.
 The run compiles from the first phase forwards, starting with the neighbour search and
 the start's measures, which the helper leaves out.  Each kernel the helper has finished
 is in numba's on-disk cache when the run comes to it, and is loaded from there instead
@@ -61,8 +62,9 @@ def wanted(enabled: bool) -> tuple[bool, str]:
 
 
 def helper_l0(l0: float, dim: int, particles: int) -> float:
-    """The l0 (m) of the helper's scene: the run's, or coarser so that the scene holds
-    about HELPER_PARTICLES particles."""
+    """The l0 (m) of the helper's scene: the run's, or coarser by the D-th root of the
+    particles over HELPER_PARTICLES (the walls of a 3D scene thin out only as l0^-2, so
+    it keeps more than that)."""
     if particles <= HELPER_PARTICLES:
         return l0
     return l0 * (particles / HELPER_PARTICLES) ** (1.0 / dim)

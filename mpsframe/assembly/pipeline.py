@@ -71,7 +71,8 @@ class SolverStats:
     residual_max: float = 0.0
     unknowns_last: int = 0
     nonzeros_last: int = 0
-    one_thread_solves: int = 0  # of a numba solver's, those below its parallel_nonzeros
+    # solves a numba solver ran on one thread: below its parallel_nonzeros, or numba has one
+    one_thread_solves: int = 0
 
     def add(self, iterations: int, residual: float, unknowns: int, nonzeros: int = 0,
             threads: int | None = None) -> None:
