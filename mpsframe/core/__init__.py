@@ -10,5 +10,6 @@ import numba
 # solvers) needs the layer's scheduling symbols, and numba loads them only when a parallel
 # kernel runs or is compiled: loaded first in a process, such a kernel stopped it with
 # "LLVM ERROR: Symbol not found: allocate_sched" or a segmentation fault (numba/numba#4807,
-# #10184).  Starting the layer costs a few milliseconds.
+# #10184).  Starting the layer takes about 50 ms, which a run paid at its first parallel
+# kernel before.
 numba.get_num_threads()
