@@ -31,6 +31,9 @@ from pathlib import Path
 
 import yaml
 
+from mpsframe.assembly.compile_ahead import usable_cores
+from study_output import bad_variant, variants_from  # tools/study_output.py (tools run as scripts)
+
 GOAL_S = 5.0
 TINY = {
     "scene": {
@@ -66,16 +69,6 @@ def run_once(config: Path, out: Path, cache_dir: Path, steps: int, sets: list[st
     }
 
 
-def parse_variant(text: str) -> list[str]:
-    """``"a.b=1; c=x"`` -> ``["a.b=1", "c=x"]`` (';'-separated, as bench_step's, so that a
-    YAML value may hold spaces and commas); each item must be KEY=VALUE."""
-    items = [item.strip() for item in text.split(";") if item.strip()]
-    for item in items:
-        if "=" not in item:
-            raise ValueError(f"--variant {text!r}: {item!r} is not KEY=VALUE")
-    return items
-
-
 COLS = ("startup_s", "first_step_s", "until_first_step_done_s", "compile_time_s", "process_wall_s")
 
 
@@ -88,12 +81,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='\';\'-separated KEY=VALUE overrides of one variant ("" for none); repeatable')
     ap.add_argument("--rounds", type=int, default=1, help="fresh and warm runs of each variant (default 1)")
     args = ap.parse_args(argv)
-    try:
-        variants = [parse_variant(v) for v in (args.variant or [""])]
-    except ValueError as exc:
-        ap.error(str(exc))
     if args.rounds < 1:
         ap.error("--rounds must be at least 1")
+    variants = variants_from(args.variant or [""], config_as_given=False)
     by_variant = [[] for _ in variants]
     with tempfile.TemporaryDirectory(prefix="mpsframe-bench-") as tmp:
         tmp = Path(tmp)
@@ -101,6 +91,8 @@ def main(argv: list[str] | None = None) -> int:
         if config is None:
             config = tmp / "tiny.yaml"
             config.write_text(yaml.safe_dump(TINY, sort_keys=False))
+        if bad_variant("bench_startup", config, variants):  # refused before the first run
+            return 2
         for k in range(args.rounds):
             for i, sets in enumerate(variants):
                 cache = tmp / f"numba_cache_{k}_{i}"  # empty: the fresh run compiles everything
@@ -125,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{warm['until_first_step_done_s']:.2f} s ({'met' if verdict['warm_until_first_step_done_under_goal'] else 'missed'})"
           f" (the first variant's first round)")
     report = {"config": str(args.config or "built-in tiny tank"), "steps": args.steps, "python": sys.version.split()[0],
-              "cpu_count": os.cpu_count(), "usable_cores": len(os.sched_getaffinity(0)),
+              "cpu_count": os.cpu_count(), "usable_cores": usable_cores(),
               "rounds": args.rounds, "results": by_variant[0][0],
               "variants": [{"sets": sets, "rounds": rounds} for sets, rounds in zip(variants, by_variant)], **verdict}
     if args.out:
