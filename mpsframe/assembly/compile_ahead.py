@@ -32,12 +32,17 @@ import numpy as np
 from numba.core import config as numba_config
 from numba.core import event
 
+from mpsframe.assembly.pipeline import START_MEASURES, build_simulation, list_radii
+from mpsframe.assembly.resolve import resolve_file
+from mpsframe.core.state import NeighbourList
+
 #: the helper builds its scene at a coarser l0 when the run has more particles than this
 HELPER_PARTICLES = 20_000
 #: the helper gives up after this long (s), whatever is left
 HELPER_TIME_LIMIT_S = 600.0
-#: the run's phases that the helper leaves to the run: measure_start runs them first
-RUN_COMPILES_THESE = ("neighbours", "pairs_at_r_star", "number_density", "number_density_k", "free_surface")
+#: the run's phases that the helper leaves to the run: measure_start runs them first, and
+#: number_density_k calls the number density's kernel again
+RUN_COMPILES_THESE = START_MEASURES + ("number_density_k",)
 ENVIRONMENT_SWITCH = "MPSFRAME_COMPILE_AHEAD"
 
 
@@ -131,10 +136,7 @@ def tree_lists(sim) -> None:
     """Give ``sim`` the neighbour lists of its particles where they stand (rows for fluid
     particles only, as the pipeline's), found with scipy instead of the numba search the
     run compiles itself."""
-    from scipy.spatial import cKDTree
-
-    from mpsframe.assembly.pipeline import list_radii
-    from mpsframe.core.state import NeighbourList
+    from scipy.spatial import cKDTree  # only in the helper process
 
     st = sim.state
     tree = cKDTree(st["x"])
@@ -200,9 +202,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--parent", type=int, default=None)
     args = parser.parse_args(argv)
     deadline = time.perf_counter() + HELPER_TIME_LIMIT_S
-    from mpsframe.assembly.pipeline import build_simulation
-    from mpsframe.assembly.resolve import resolve_file
-
     try:
         res = resolve_file(Path(args.config), [f"numerics.l0={args.l0!r}"])
         sim = build_simulation(res)

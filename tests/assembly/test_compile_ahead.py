@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from mpsframe.assembly import compile_ahead
+from mpsframe.assembly.inspect import compile_line
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.core.neighbours import build_neighbour_rows
@@ -149,7 +150,6 @@ def test_check_says_whether_a_first_run_compiles_in_two_processes(tiny_scene, mp
     assert r.returncode == 0, r.stderr
     assert ("compiling  kernels missing from numba's cache are compiled by the run alone (MPSFRAME_COMPILE_AHEAD=0)"
             in r.stdout)
-    from mpsframe.assembly.inspect import compile_line
     monkeypatch.setenv(compile_ahead.ENVIRONMENT_SWITCH, "1")
     assert compile_line(resolve_file(tiny_scene), 200).endswith(
         "the later phases' on the same scene (run.compile_ahead)")
