@@ -5,6 +5,8 @@ return status codes; the Python layers above raise.
 """
 import numba
 
+from mpsframe.core import cache_stamps
+
 # Start numba's threading layer before any kernel is loaded from numba's cache.  A cached
 # kernel without parallel=True that calls one with it (build_neighbour_list, the Krylov
 # solvers) needs the layer's scheduling symbols, and numba loads them only when a parallel
@@ -13,3 +15,8 @@ import numba
 # #10184).  Starting the layer takes about 50 ms, which a run paid at its first parallel
 # kernel before.
 numba.get_num_threads()
+
+# A cached kernel is stale when an mpsframe file it imports has changed, not only its own
+# (numba looks at its own file only: mpsframe.core.cache_stamps).  Installed before any
+# kernel below is declared.
+cache_stamps.install()
