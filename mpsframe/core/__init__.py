@@ -5,7 +5,7 @@ return status codes; the Python layers above raise.
 """
 import numba
 
-from mpsframe.core import cache_stamps
+from mpsframe.core import cache_saves, cache_stamps
 
 # Start numba's threading layer before any kernel is loaded from numba's cache.  A cached
 # kernel without parallel=True that calls one with it (build_neighbour_list, the Krylov
@@ -18,5 +18,8 @@ numba.get_num_threads()
 
 # A cached kernel is stale when an mpsframe file it imports has changed, not only its own
 # (numba looks at its own file only: mpsframe.core.cache_stamps).  Installed before any
-# kernel below is declared.
+# kernel below is declared.  And two processes saving one kernel's code at once (test
+# workers, a run and its compile-ahead helper) cannot mix up its data files
+# (mpsframe.core.cache_saves).
 cache_stamps.install()
+cache_saves.install()

@@ -1,0 +1,58 @@
+"""Two savers of one kernel's cache at the same moment keep both signatures, each with its
+own data file (mpsframe/core/cache_saves.py).  numba's own save, with the same timing,
+loses one of them."""
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+from numba.core import caching
+
+from mpsframe.core import cache_saves
+
+pytestmark = pytest.mark.skipif(cache_saves.fcntl is None, reason="flock is POSIX only")
+
+
+class SlowIndex(caching.IndexDataCacheFile):
+    """A cache file whose index read takes 0.3 s, so that two saves overlap."""
+
+    def _load_index(self):
+        overloads = super()._load_index()
+        time.sleep(0.3)
+        return overloads
+
+
+def _save_both_at_once(tmp_path, save):
+    files = [SlowIndex(str(tmp_path), "kernel-10.py311", source_stamp="stamp") for _ in range(2)]
+    threads = [threading.Thread(target=save, args=(f, (f"signature {n}",), f"code of {n}"))
+               for n, f in enumerate(files)]
+    for t in threads:
+        t.start()
+        time.sleep(0.05)  # the second starts while the first is reading the index
+    for t in threads:
+        t.join()
+    reader = caching.IndexDataCacheFile(str(tmp_path), "kernel-10.py311", source_stamp="stamp")
+    return reader, reader._load_index()
+
+
+def test_overlapping_saves_keep_each_signature_with_its_own_code(tmp_path):
+    reader, index = _save_both_at_once(tmp_path, cache_saves.save)
+    assert set(index) == {("signature 0",), ("signature 1",)}
+    assert len(set(index.values())) == 2
+    for n in range(2):
+        assert reader.load((f"signature {n}",)) == f"code of {n}"
+
+
+def test_numbas_own_save_loses_one_of_them(tmp_path):
+    # the race the module guards against: both read an empty index and take number 1.
+    # This also shows that the two saves above did overlap; and it fails if numba's save
+    # changes, which cache_saves.save replaces whole and should then be checked against.
+    _, index = _save_both_at_once(tmp_path, cache_saves._NUMBA_SAVE)
+    assert len(index) == 1
+
+
+def test_the_installed_save_is_the_locked_one():
+    import mpsframe.core  # noqa: F401  (installs it)
+
+    assert caching.IndexDataCacheFile.save is cache_saves.save
