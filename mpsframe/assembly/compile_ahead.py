@@ -44,6 +44,8 @@ HELPER_TIME_LIMIT_S = 600.0
 #: number_density_k calls the number density's kernel again
 RUN_COMPILES_THESE = START_MEASURES + ("number_density_k",)
 ENVIRONMENT_SWITCH = "MPSFRAME_COMPILE_AHEAD"
+#: why a run did not start it where it would not fit in memory (assembly/memory.py, helper_fits)
+NO_ROOM = "this machine's memory would not hold the helper beside the run"
 
 
 def usable_cores() -> int:

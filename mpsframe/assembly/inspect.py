@@ -17,7 +17,8 @@ from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
 from mpsframe.assembly import compile_ahead, rundir
-from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, memory_estimate, memory_for_this_run_mib, memory_warning
+from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib,
+                                      helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning)
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
@@ -151,10 +152,13 @@ def threads_line(res: Resolved, ppe_nnz: int) -> str:
     return text
 
 
-def compile_line(res: Resolved, particles: int) -> str:
+def compile_line(res: Resolved, particles: int, fits: bool = True) -> str:
     """Whether a run that finds numba's cache short of kernels compiles them in two
-    processes (assembly/compile_ahead.py), and at which l0 the helper builds the scene."""
+    processes (assembly/compile_ahead.py), and at which l0 the helper builds the scene;
+    ``fits``: whether the helper fits in memory beside the run (memory.helper_fits)."""
     start, why_not = compile_ahead.wanted(res.config.run.compile_ahead)
+    if start and not fits:
+        start, why_not = False, compile_ahead.NO_ROOM
     if not start:
         return f"compiling  kernels missing from numba's cache are compiled by the run alone ({why_not})"
     num = res.config.numerics
@@ -197,9 +201,10 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append(f"  {kind:<13}{st.name:<22}{_fmt_params(st.params)}   [{origin}]")
     lines.append("")
     lines.append("phases     " + " -> ".join(sim.phase_names()))
-    mem = memory_estimate(sim)
+    mem, have = memory_estimate(sim), memory_for_this_run_mib()
+    fits = helper_fits(sim, have, mem)
     lines.append(threads_line(res, mem["ppe_nnz"]))
-    lines.append(compile_line(res, sim.state.n))
+    lines.append(compile_line(res, sim.state.n, fits))
     lines.append("")
     if sc.gauges:
         lines.append(f"gauges     window half-width {sc.gauge_window:g} l0 = {sc.gauge_window * l0:.4g} m, "
@@ -248,7 +253,11 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  + (f", sink frames {mem['sink_frames'] / MIB:.2f} MiB (two copies of the fields the outputs take; "
                     f"up to {mem['sink_frames_worst'] / MIB:.1f} MiB while a sink falls behind)"
                     if mem["sink_frame"] else ""))
-    warning = memory_warning(sim, memory_for_this_run_mib(), mem)
+    helper = compile_ahead.wanted(res.config.run.compile_ahead)[0] and fits
+    lines.append(f"first run  where numba's cache lacks the scene's kernels, compiling them holds up to about "
+                 f"{FIRST_RUN_COMPILE_MIB} MiB more until the first step has ended"
+                 + (f", and the helper process up to about {COMPILE_HELPER_MIB} MiB beside it" if helper else ""))
+    warning = memory_warning(sim, have, mem, first_run_extra_mib(helper))
     if warning:
         lines.append(f"warning    {warning}")
     return "\n".join(lines)

@@ -13,6 +13,28 @@ PPE_ENTRY_BYTES = 12  # float64 value + int32 column index per CSR non-zero
 # what a run's process holds besides the scene (Python, numpy, scipy, numba and the compiled
 # kernels): 192-206 MiB peak resident for collapse2d and bend90 at l0 = 0.1 m (twenty-first session)
 RUNTIME_BASELINE_MIB = 200
+# what a first run holds beyond that while numba compiles the kernels its cache lacks: the
+# run's peak over a warm run's was 255-386 MiB compiling alone and 161-313 MiB with the
+# compile-ahead helper beside it, the helper's own peak 361-510 MiB (collapse2d, cadam2d,
+# bend90 and building3d at l0 = 0.08 m, empty NUMBA_CACHE_DIR, one step; thirty-seventh
+# session, docs/figures/bench_first_run_memory.json)
+FIRST_RUN_COMPILE_MIB = 400
+COMPILE_HELPER_MIB = 520
+
+
+def helper_fits(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> bool:
+    """Whether a first run of ``sim`` and its compile-ahead helper fit in ``have_mib``
+    together (True where that is unknown): a run starts no helper where they would not."""
+    if have_mib is None:
+        return True
+    need = (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB + first_run_extra_mib(True)
+    return need <= have_mib
+
+
+def first_run_extra_mib(helper: bool) -> float:
+    """What a run holds beyond the estimate while it compiles the kernels numba's cache
+    lacks (MiB): its own compilations, and the helper process's when one starts."""
+    return FIRST_RUN_COMPILE_MIB + (COMPILE_HELPER_MIB if helper else 0)
 
 
 def memory_estimate(sim) -> dict[str, float]:
@@ -106,12 +128,22 @@ def memory_for_this_run_mib() -> float | None:
     return available_kib / 1024.0 + resident_pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
 
 
-def memory_warning(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> str | None:
+def memory_warning(sim, have_mib: float | None, mem: Mapping[str, float] | None = None,
+                   first_run_mib: float = 0.0) -> str | None:
     """A warning when ``mpsframe check``'s estimate for ``sim`` (``mem``, computed when not
-    given) exceeds ``have_mib``."""
+    given) exceeds ``have_mib``, or would with ``first_run_mib`` more (what compiling takes
+    where numba's cache lacks the kernels: :func:`first_run_extra_mib`)."""
     need = (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB
-    if have_mib is None or need <= have_mib:
+    if have_mib is None:
         return None
-    return (f"this run needs about {need:,.0f} MiB ('mpsframe check' estimates it, Python and numba included) and "
-            f"this machine has {have_mib:,.0f} MiB for it: it may be killed for lack of memory. A larger "
-            f"numerics.l0 needs less: the particles go as l0^-{sim.ctx.dim}.")
+    if need > have_mib:
+        return (f"this run needs about {need:,.0f} MiB ('mpsframe check' estimates it, Python and numba included) "
+                f"and this machine has {have_mib:,.0f} MiB for it: it may be killed for lack of memory. A larger "
+                f"numerics.l0 needs less: the particles go as l0^-{sim.ctx.dim}.")
+    if need + first_run_mib > have_mib:
+        return (f"this run needs about {need:,.0f} MiB, and this machine has {have_mib:,.0f} MiB for it; but where "
+                f"numba's cache lacks the scene's kernels (the first run of these stages here), compiling them "
+                f"takes up to {first_run_mib:,.0f} MiB more for its first step, and the run may be killed for lack "
+                f"of memory. A first run at a larger numerics.l0 compiles the same kernels in less memory, and "
+                f"they serve every l0.")
+    return None

@@ -27,7 +27,7 @@ import numpy as np
 
 from mpsframe.assembly import compile_ahead as compile_ahead_helper
 from mpsframe.assembly import rundir
-from mpsframe.assembly.memory import memory_for_this_run_mib, memory_warning
+from mpsframe.assembly.memory import first_run_extra_mib, helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning
 from mpsframe.assembly.outputs import OutputFailure, Outputs
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
@@ -101,10 +101,13 @@ def _refuse_resume(run_dir: Path, kept_config: str, exc: OutputFailure) -> None:
 
 
 # -- the loop ----------------------------------------------------------------------------------------
-def _watch_compiles(res: Resolved, sim: Simulation, run_dir: Path):
+def _watch_compiles(res: Resolved, sim: Simulation, run_dir: Path, fits: bool):
     """The watch that starts the helper at the run's first compilation (or None), and
-    what the summary says of it until it is stopped."""
+    what the summary says of it until it is stopped.  ``fits``: whether the helper fits
+    in this machine's memory beside the run (memory.helper_fits)."""
     start, why_not = compile_ahead_helper.wanted(res.config.run.compile_ahead)
+    if start and not fits:
+        start, why_not = False, compile_ahead_helper.NO_ROOM
     if not start:
         return None, {"started": False, "why_not": why_not}
     watch = compile_ahead_helper.CompileAhead(run_dir / rundir.CONFIG_FILE, res.config.numerics.l0,
@@ -169,9 +172,11 @@ def run_simulation(
     try:
         if sim is None:
             sim = build_simulation(res)
+        mem, have = memory_estimate(sim), memory_for_this_run_mib()
         if compile_ahead:
-            helper, clock.compile_ahead = _watch_compiles(res, sim, run_dir)
-        warning = memory_warning(sim, memory_for_this_run_mib())  # before the step allocates its lists and PPE
+            helper, clock.compile_ahead = _watch_compiles(res, sim, run_dir, helper_fits(sim, have, mem))
+        # before the step allocates its lists and PPE; whether numba will compile is not known yet
+        warning = memory_warning(sim, have, mem, first_run_extra_mib(helper is not None))
         if warning:
             print(textwrap.fill("mpsframe: note: " + warning, width=100, break_long_words=False), file=stream,
                   flush=True)

@@ -155,3 +155,21 @@ def test_check_says_whether_a_first_run_compiles_in_two_processes(tiny_scene, mp
         "the later phases' on the same scene (run.compile_ahead)")
     many = 8 * compile_ahead.HELPER_PARTICLES  # 2D: the helper's spacing sqrt(8) times the run's 0.05 m
     assert "on the scene at l0 = 0.141 m" in compile_line(resolve_file(tiny_scene), many)
+
+
+def test_a_run_starts_no_helper_where_the_two_would_not_fit_in_memory(tiny_scene, tmp_path, monkeypatch):
+    from mpsframe.assembly import run as run_module
+    from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib, memory_estimate
+    from mpsframe.assembly.run import run_simulation
+
+    monkeypatch.delenv(compile_ahead.ENVIRONMENT_SWITCH, raising=False)
+    monkeypatch.setattr(compile_ahead, "usable_cores", lambda: 2)
+    res = resolve_file(tiny_scene)
+    need = memory_estimate(build_simulation(res))["total"] / MIB + RUNTIME_BASELINE_MIB
+    # room for the run's own first compilations, not for the helper's as well
+    monkeypatch.setattr(run_module, "memory_for_this_run_mib", lambda: need + first_run_extra_mib(False) + 10)
+    (tmp_path / "run").mkdir()
+    summary = run_simulation(res, tmp_path / "run", progress=False, max_steps=1, compile_ahead=True)
+    assert summary["segments"][-1]["compile_ahead"] == {"started": False, "why_not": compile_ahead.NO_ROOM}
+    assert "compiled by the run alone (this machine's memory would not hold the helper" in compile_line(
+        res, 200, fits=False)

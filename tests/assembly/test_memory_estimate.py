@@ -117,15 +117,34 @@ def test_gmres_workspace_grows_with_its_restart_and_enters_the_total():
 
 def test_check_warns_when_the_estimate_exceeds_the_memory_this_machine_has(monkeypatch):
     from mpsframe.assembly import inspect as views
-    from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB
+    from mpsframe.assembly.memory import MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib
 
     res = resolve_file(CONFIGS / "collapse2d.yaml", [])
     sim = build_simulation(res)
     need = memory_estimate(sim)["total"] / MIB + RUNTIME_BASELINE_MIB
     monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: 0.5 * need)
     assert "\nwarning    this run needs about" in views.check_report(res, sim)
-    monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: 2.0 * need)
-    assert "warning" not in views.check_report(res, sim)
+    assert "may be killed for lack of memory. A larger numerics.l0" in views.check_report(res, sim)
+    # the suite starts no helper (MPSFRAME_COMPILE_AHEAD=0): a first run's own compilations only
+    extra = first_run_extra_mib(False)
+    monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: need + 0.5 * extra)
+    report = views.check_report(res, sim)
+    assert "where numba's cache lacks the scene's kernels" in report.split("\nwarning    ")[1]
+    monkeypatch.setattr(views, "memory_for_this_run_mib", lambda: need + extra + 1.0)
+    report = views.check_report(res, sim)
+    assert "warning" not in report
+    assert f"\nfirst run  where numba's cache lacks the scene's kernels, compiling them holds up to about {extra:.0f} MiB" in report
+
+
+def test_the_helper_fits_only_where_the_run_and_it_both_fit():
+    from mpsframe.assembly.memory import COMPILE_HELPER_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib, helper_fits
+
+    sim = build_simulation(resolve_file(CONFIGS / "collapse2d.yaml", []))
+    mem = memory_estimate(sim)
+    both = mem["total"] / MIB + RUNTIME_BASELINE_MIB + first_run_extra_mib(True)
+    assert first_run_extra_mib(True) == first_run_extra_mib(False) + COMPILE_HELPER_MIB
+    assert helper_fits(sim, both, mem) and not helper_fits(sim, both - 1.0, mem)
+    assert helper_fits(sim, None, mem)  # unknown: the helper may start
 
 
 def test_the_skin_is_the_courant_limited_one_where_the_limit_binds():
