@@ -5,8 +5,10 @@ directory (NUMBA_CACHE_DIR = a fresh temporary folder): the first run finds the 
 empty ("fresh": everything is compiled), the second finds what the first wrote ("warm").
 From each run's summary.json it reports ``startup_s`` (process start -> first step
 begins: imports, validation, particle generation, stage builds), ``first_step_s`` (the
-first step: numba compilation or cache load), their sum, ``compile_time_s`` (build) and
-the process wall time.  Goal: a warm run under 5 s until its first step is done.
+first step: numba compilation or cache load), their sum, ``compile_time_s`` (build),
+the process wall time, and the peak resident memory (MiB) of the run and of its
+compile-ahead helper where one started.  Goal: a warm run under 5 s until its first
+step is done.
 
     python tools/bench_startup.py [--config scene.yaml] [--steps 3] [--out bench.json]
         [--variant "KEY=VALUE; ..." ...] [--rounds R]
@@ -66,10 +68,13 @@ def run_once(config: Path, out: Path, cache_dir: Path, steps: int, sets: list[st
         "compile_time_s": s["compile_time_s"], "process_wall_s": wall, "steps": s["steps"],
         "particles": sum(s["particles"].values()),
         "compile_ahead": s["segments"][-1].get("compile_ahead"),
+        "peak_memory_mib": s.get("peak_memory_mib"),
+        "helper_peak_memory_mib": (s["segments"][-1].get("compile_ahead") or {}).get("peak_memory_mib"),
     }
 
 
 COLS = ("startup_s", "first_step_s", "until_first_step_done_s", "compile_time_s", "process_wall_s")
+MEMORY_COLS = ("peak_memory_mib", "helper_peak_memory_mib")  # the run's and its helper's, MiB resident
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,12 +105,13 @@ def main(argv: list[str] | None = None) -> int:
                     "fresh": run_once(config, tmp / f"run_{k}_{i}_fresh", cache, args.steps, sets),
                     "warm": run_once(config, tmp / f"run_{k}_{i}_warm", cache, args.steps, sets),
                 })
-    print(f"{'variant':<32}{'round':>6}{'cache':>7}" + "".join(f"{c:>25}" for c in COLS))
+    print(f"{'variant':<32}{'round':>6}{'cache':>7}" + "".join(f"{c:>25}" for c in COLS + MEMORY_COLS))
     for sets, rounds in zip(variants, by_variant):
         for k, results in enumerate(rounds):
             for name, r in results.items():
                 print(f"{'; '.join(sets) or '(as configured)':<32}{k + 1:>6}{name:>7}"
-                      + "".join(f"{r[c]:>25.2f}" for c in COLS))
+                      + "".join(f"{r[c]:>25.2f}" for c in COLS)
+                      + "".join(f"{r[c]:>25.0f}" if r[c] is not None else f"{'-':>25}" for c in MEMORY_COLS))
     warm = by_variant[0][0]["warm"]
     verdict = {
         "goal_s": GOAL_S,

@@ -32,6 +32,7 @@ import numpy as np
 from numba.core import config as numba_config
 from numba.core import event
 
+from mpsframe.assembly.memory import resident_peak_mib
 from mpsframe.assembly.pipeline import START_MEASURES, build_simulation, list_radii
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.core.state import NeighbourList
@@ -44,6 +45,8 @@ HELPER_TIME_LIMIT_S = 600.0
 #: number_density_k calls the number density's kernel again
 RUN_COMPILES_THESE = START_MEASURES + ("number_density_k",)
 ENVIRONMENT_SWITCH = "MPSFRAME_COMPILE_AHEAD"
+#: the helper's last line on stdout: "peak_memory_mib 361.4"
+PEAK_LINE = "peak_memory_mib"
 #: why a run did not start it where it would not fit in memory (assembly/memory.py, helper_fits)
 NO_ROOM = "this machine's memory would not hold the helper beside the run"
 
@@ -93,8 +96,9 @@ class CompileAhead:
     def _start(self) -> None:
         try:
             # its own session: a Ctrl-C at the terminal goes to the run, which stops the helper
-            self.process = subprocess.Popen(self.command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                            stderr=subprocess.DEVNULL, start_new_session=True)
+            # its stdout: one line at its end, its peak memory (main)
+            self.process = subprocess.Popen(self.command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                            stderr=subprocess.DEVNULL, start_new_session=True, text=True)
             self.started_at = time.perf_counter()
         except OSError as exc:  # the run compiles alone
             self.error = f"the helper did not start: {exc}"
@@ -106,15 +110,25 @@ class CompileAhead:
         if self.process is None:
             return {"started": False, "why_not": self.error or "numba compiled nothing: its cache had every kernel"}
         code = self.process.poll()
+        peak = None
         if code is None:
+            peak = resident_peak_mib(self.process.pid)  # while it still lives
             self.process.terminate()
             try:
                 self.process.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait()
-        return {"started": True, "finished_by_itself": code is not None, "exit_code": code,
-                "ran_s": round(time.perf_counter() - self.started_at, 3)}
+        said = self.process.stdout.read() if self.process.stdout else ""
+        if self.process.stdout:
+            self.process.stdout.close()
+        if peak is None:  # it ended by itself and said its peak
+            peak = next((float(line.split()[1]) for line in said.splitlines() if line.startswith(PEAK_LINE)), None)
+        report = {"started": True, "finished_by_itself": code is not None, "exit_code": code,
+                  "ran_s": round(time.perf_counter() - self.started_at, 3)}
+        if peak is not None:
+            report["peak_memory_mib"] = round(peak, 1)
+        return report
 
 
 class _FirstCompile(event.Listener):
@@ -210,6 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception:  # noqa: BLE001 - a scene that does not build coarser: the run compiles alone
         return 1
     compile_phases(sim, args.parent, deadline)
+    peak = resident_peak_mib()
+    if peak is not None:
+        print(f"{PEAK_LINE} {peak:.1f}", flush=True)
     return 0
 
 

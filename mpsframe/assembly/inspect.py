@@ -408,7 +408,8 @@ def summary_table(summary: Mapping[str, Any]) -> str:
     helper = ((summary.get("segments") or [{}])[-1]).get("compile_ahead") or {}
     if helper.get("started"):
         lines.append(f"  compiling     a helper process compiled the later phases' kernels beside the run for "
-                     f"{helper['ran_s']:.1f} s (run.compile_ahead; numba's cache was missing kernels)")
+                     f"{helper['ran_s']:.1f} s (run.compile_ahead; numba's cache was missing kernels)"
+                     + (f", peak {helper['peak_memory_mib']:.0f} MiB resident" if helper.get("peak_memory_mib") else ""))
     lines.append(f"  speed         {_s(summary.get('steps_per_s'), '.4g')} steps/s, "
                  f"{_s(summary.get('particle_steps_per_s'), '.4g')} particle-steps/s (after the first step)")
     if summary.get("peak_memory_mib") is not None:

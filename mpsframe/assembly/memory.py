@@ -128,6 +128,18 @@ def memory_for_this_run_mib() -> float | None:
     return available_kib / 1024.0 + resident_pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
 
 
+def resident_peak_mib(pid: int | str = "self") -> float | None:
+    """The peak resident size (MiB) of process ``pid`` since it started its program: VmHWM
+    of /proc (Linux; None elsewhere or once it has ended).  Unlike getrusage's ru_maxrss,
+    a child's does not start from its parent's size at the fork."""
+    try:
+        with open(f"/proc/{pid}/status") as fh:
+            kib = next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:"))
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
+    return kib / 1024.0
+
+
 def memory_warning(sim, have_mib: float | None, mem: Mapping[str, float] | None = None,
                    first_run_mib: float = 0.0) -> str | None:
     """A warning when ``mpsframe check``'s estimate for ``sim`` (``mem``, computed when not

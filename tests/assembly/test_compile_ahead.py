@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numba
@@ -78,11 +79,28 @@ def test_the_helper_starts_at_the_first_compilation_and_is_stopped(tmp_path):
     report = watch.stop()
     assert report["started"] is True and report["finished_by_itself"] is False
     assert process.poll() is not None  # ended, and reaped
+    # the stand-in's own peak (a bare interpreter), not this process's (numba and the suite)
+    assert 0 < report["peak_memory_mib"] < 100
     numba.njit(lambda a: a + 2)(1)
     assert watch.process is process  # the watch is gone with stop(): no second helper
 
     idle = compile_ahead.CompileAhead(tmp_path / "config.resolved.yaml", 0.05, 2, 100)
     assert idle.stop() == {"started": False, "why_not": "numba compiled nothing: its cache had every kernel"}
+
+
+def test_a_helper_that_ended_by_itself_reports_its_exit_and_its_peak_memory(tmp_path):
+    watch = compile_ahead.CompileAhead(tmp_path / "config.resolved.yaml", 0.05, 2, 100)
+    # stands in for the helper: 76 MiB written, then its peak said as the helper says it
+    memory_py = Path(compile_ahead.__file__).with_name("memory.py")  # alone: numpy, numba, scipy not loaded
+    watch.command = [sys.executable, "-c", "import importlib.util as u; "
+                     f"s = u.spec_from_file_location('memory', {str(memory_py)!r}); m = u.module_from_spec(s); "
+                     f"s.loader.exec_module(m); x = b'm' * 80_000_000; print({compile_ahead.PEAK_LINE!r}, "
+                     "m.resident_peak_mib())"]
+    numba.njit(lambda a: a + 3)(1)
+    assert watch.process.wait(timeout=120) == 0
+    report = watch.stop()
+    assert report["finished_by_itself"] is True and report["exit_code"] == 0
+    assert 76 < report["peak_memory_mib"] < 76 + 40  # its own: a bare interpreter and the bytes
 
 
 def test_a_cli_run_records_why_it_started_no_helper(tiny_scene, tmp_path, mps):
