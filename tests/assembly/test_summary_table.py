@@ -87,6 +87,9 @@ def test_a_helper_that_compiled_ahead_is_named():
                                               "ran_s": 27.34}}]
     assert "  compiling     a helper process compiled the later phases' kernels beside the run for 27.3 s" \
         in summary_table(summary)
+    assert "resident" not in summary_table(summary).split("  compiling")[1].splitlines()[0]
+    summary["segments"][0]["compile_ahead"]["peak_memory_mib"] = 463.4
+    assert "(run.compile_ahead; numba's cache was missing kernels), peak 463 MiB resident" in summary_table(summary)
 
 
 def test_the_solves_on_one_thread_are_named():
