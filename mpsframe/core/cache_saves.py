@@ -34,13 +34,21 @@ LOCK_NAME = "numba-index.lock"
 
 @contextlib.contextmanager
 def locked(cache_path: str):
-    """An exclusive lock on ``cache_path``'s :data:`LOCK_NAME` (created if missing) for the block."""
-    with open(os.path.join(cache_path, LOCK_NAME), "a+b") as handle:
+    """An exclusive lock on ``cache_path``'s :data:`LOCK_NAME` (created if missing) for the
+    block; none where the file system refuses it, rather than no cache at all."""
+    handle = None
+    try:
+        handle = open(os.path.join(cache_path, LOCK_NAME), "a+b")
         fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+    except OSError:  # a file system without locks (some NFS mounts): save as numba does
+        if handle is not None:
+            handle.close()
+        handle = None
+    try:
+        yield
+    finally:
+        if handle is not None:
+            handle.close()  # and with it the lock
 
 
 def save(self, key, data):

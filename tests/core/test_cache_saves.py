@@ -56,3 +56,13 @@ def test_the_installed_save_is_the_locked_one():
     import mpsframe.core  # noqa: F401  (installs it)
 
     assert caching.IndexDataCacheFile.save is cache_saves.save
+
+
+def test_a_file_system_that_refuses_the_lock_still_gets_the_save(tmp_path, monkeypatch):
+    def refuse(fd, operation):
+        raise OSError(37, "No locks available")
+
+    monkeypatch.setattr(cache_saves.fcntl, "flock", refuse)
+    cache_file = caching.IndexDataCacheFile(str(tmp_path), "kernel-10.py311", source_stamp="stamp")
+    cache_saves.save(cache_file, ("signature 0",), "code of 0")
+    assert cache_file.load(("signature 0",)) == "code of 0"
