@@ -130,8 +130,12 @@ def imports_stamp(files: tuple[Path, ...]) -> tuple[tuple[str, str], ...]:
     must match besides its own file."""
     stamp = []
     for path in files:
-        st = path.stat()
-        stamp.append((path.relative_to(PACKAGE_ROOT).as_posix(), _content_hash(path, st.st_mtime_ns, st.st_size)))
+        try:
+            st = path.stat()
+            digest = _content_hash(path, st.st_mtime_ns, st.st_size)
+        except OSError:  # gone or unreadable: a stamp no cache entry has, so it is compiled again
+            digest = "unreadable"
+        stamp.append((path.relative_to(PACKAGE_ROOT).as_posix(), digest))
     return tuple(stamp)
 
 
@@ -163,7 +167,10 @@ class ImportClosureLocator(caching._CacheLocator):
     def from_function(cls, py_func, py_file):
         if not os.path.isfile(py_file):
             return None
-        imports = imported_files(py_file)
+        try:
+            imports = imported_files(py_file)
+        except (OSError, UnicodeDecodeError):  # a file it cannot read: numba's own locators decide
+            return None
         if not imports:
             return None
         for locator_class in _NUMBA_LOCATORS:

@@ -123,3 +123,17 @@ def test_every_cached_kernel_of_mpsframe_that_imports_the_package_has_the_stamp(
         assert isinstance(locator, ImportClosureLocator) == bool(imports), (module, dispatcher.py_func.__name__)
         checked += bool(imports)
     assert checked > 50
+
+
+def test_an_unreadable_import_gives_a_stamp_no_cache_entry_has(tmp_path, monkeypatch):
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "callee.py").write_text("X = 1\n")
+    (package / "caller.py").write_text("from pkg.callee import X\n")
+    monkeypatch.setattr(cache_stamps, "PACKAGE_ROOT", package)
+    monkeypatch.setattr(cache_stamps, "PACKAGE_NAME", "pkg")
+    files = imported_files(package / "caller.py")
+    readable = cache_stamps.imports_stamp(files)
+    (package / "callee.py").unlink()
+    assert cache_stamps.imports_stamp(files) == (("callee.py", "unreadable"),) != readable
