@@ -1,6 +1,6 @@
 """Two savers of one kernel's cache at the same moment keep both signatures, each with its
-own data file (mpsframe/core/cache_saves.py).  numba's own save, with the same timing,
-loses one of them."""
+own data file, and a load waits for a save in progress (mpsframe/core/cache_saves.py).
+numba's own save, with the same timing, loses one of them."""
 from __future__ import annotations
 
 import threading
@@ -52,10 +52,24 @@ def test_numbas_own_save_loses_one_of_them(tmp_path):
     assert len(index) == 1
 
 
-def test_the_installed_save_is_the_locked_one():
-    import mpsframe.core  # noqa: F401  (installs it)
+def test_the_installed_save_and_load_are_the_locked_ones():
+    import mpsframe.core  # noqa: F401  (installs them)
 
     assert caching.IndexDataCacheFile.save is cache_saves.save
+    assert caching.IndexDataCacheFile.load is cache_saves.load
+
+
+def test_a_load_waits_for_a_save_in_progress(tmp_path):
+    cache_file = caching.IndexDataCacheFile(str(tmp_path), "kernel-10.py311", source_stamp="stamp")
+    cache_saves.save(cache_file, ("signature 0",), "code of 0")
+    loaded = []
+    reader = threading.Thread(target=lambda: loaded.append(cache_saves.load(cache_file, ("signature 0",))))
+    with cache_saves.locked(str(tmp_path)):  # what a save holds while it writes
+        reader.start()
+        time.sleep(0.3)
+        assert reader.is_alive() and not loaded
+    reader.join(timeout=10)
+    assert loaded == ["code of 0"]
 
 
 def test_a_file_system_that_refuses_the_lock_still_gets_the_save(tmp_path, monkeypatch):
