@@ -58,8 +58,9 @@ def usable_cores() -> int:
         return os.cpu_count() or 1
 
 
-def wanted(enabled: bool) -> tuple[bool, str]:
-    """Whether a run may start the helper, and if not, why (for the summary)."""
+def wanted(enabled: bool, fits: bool = True) -> tuple[bool, str]:
+    """Whether a run may start the helper, and if not, why (for the summary).  ``fits``:
+    whether the helper fits in this machine's memory beside the run (memory.helper_fits)."""
     if not enabled:
         return False, "run.compile_ahead is false"
     if os.environ.get(ENVIRONMENT_SWITCH, "1").strip() == "0":
@@ -68,6 +69,8 @@ def wanted(enabled: bool) -> tuple[bool, str]:
         return False, "NUMBA_DISABLE_JIT is set"
     if usable_cores() < 2:
         return False, "one usable core"
+    if not fits:
+        return False, NO_ROOM
     return True, ""
 
 
@@ -114,14 +117,11 @@ class CompileAhead:
         if code is None:
             peak = resident_peak_mib(self.process.pid)  # while it still lives
             self.process.terminate()
-            try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
-        said = self.process.stdout.read() if self.process.stdout else ""
-        if self.process.stdout:
-            self.process.stdout.close()
+        try:
+            said, _ = self.process.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            said, _ = self.process.communicate()
         if peak is None:  # it ended by itself and said its peak
             peak = next((float(line.split()[1]) for line in said.splitlines() if line.startswith(PEAK_LINE)), None)
         report = {"started": True, "finished_by_itself": code is not None, "exit_code": code,

@@ -156,9 +156,7 @@ def compile_line(res: Resolved, particles: int, fits: bool = True) -> str:
     """Whether a run that finds numba's cache short of kernels compiles them in two
     processes (assembly/compile_ahead.py), and at which l0 the helper builds the scene;
     ``fits``: whether the helper fits in memory beside the run (memory.helper_fits)."""
-    start, why_not = compile_ahead.wanted(res.config.run.compile_ahead)
-    if start and not fits:
-        start, why_not = False, compile_ahead.NO_ROOM
+    start, why_not = compile_ahead.wanted(res.config.run.compile_ahead, fits)
     if not start:
         return f"compiling  kernels missing from numba's cache are compiled by the run alone ({why_not})"
     num = res.config.numerics
@@ -253,7 +251,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                  + (f", sink frames {mem['sink_frames'] / MIB:.2f} MiB (two copies of the fields the outputs take; "
                     f"up to {mem['sink_frames_worst'] / MIB:.1f} MiB while a sink falls behind)"
                     if mem["sink_frame"] else ""))
-    helper = compile_ahead.wanted(res.config.run.compile_ahead)[0] and fits
+    helper = compile_ahead.wanted(res.config.run.compile_ahead, fits)[0]
     lines.append(f"first run  where numba's cache lacks the scene's kernels, compiling them holds up to about "
                  f"{FIRST_RUN_COMPILE_MIB} MiB more until the first step has ended"
                  + (f", and the helper process up to about {COMPILE_HELPER_MIB} MiB beside it" if helper else ""))

@@ -25,10 +25,7 @@ COMPILE_HELPER_MIB = 520
 def helper_fits(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> bool:
     """Whether a first run of ``sim`` and its compile-ahead helper fit in ``have_mib``
     together (True where that is unknown): a run starts no helper where they would not."""
-    if have_mib is None:
-        return True
-    need = (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB + first_run_extra_mib(True)
-    return need <= have_mib
+    return have_mib is None or _need_mib(sim, mem) + first_run_extra_mib(True) <= have_mib
 
 
 def first_run_extra_mib(helper: bool) -> float:
@@ -128,6 +125,12 @@ def memory_for_this_run_mib() -> float | None:
     return available_kib / 1024.0 + resident_pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
 
 
+def _need_mib(sim, mem: Mapping[str, float] | None) -> float:
+    """What a warm run of ``sim`` holds (MiB): the estimate (``mem``, computed when not
+    given) plus Python and numba."""
+    return (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB
+
+
 def resident_peak_mib(pid: int | str = "self") -> float | None:
     """The peak resident size (MiB) of process ``pid`` since it started its program: VmHWM
     of /proc (Linux; None elsewhere or once it has ended).  Unlike getrusage's ru_maxrss,
@@ -145,9 +148,9 @@ def memory_warning(sim, have_mib: float | None, mem: Mapping[str, float] | None 
     """A warning when ``mpsframe check``'s estimate for ``sim`` (``mem``, computed when not
     given) exceeds ``have_mib``, or would with ``first_run_mib`` more (what compiling takes
     where numba's cache lacks the kernels: :func:`first_run_extra_mib`)."""
-    need = (mem or memory_estimate(sim))["total"] / MIB + RUNTIME_BASELINE_MIB
     if have_mib is None:
         return None
+    need = _need_mib(sim, mem)
     if need > have_mib:
         return (f"this run needs about {need:,.0f} MiB ('mpsframe check' estimates it, Python and numba included) "
                 f"and this machine has {have_mib:,.0f} MiB for it: it may be killed for lack of memory. A larger "

@@ -105,9 +105,7 @@ def _watch_compiles(res: Resolved, sim: Simulation, run_dir: Path, fits: bool):
     """The watch that starts the helper at the run's first compilation (or None), and
     what the summary says of it until it is stopped.  ``fits``: whether the helper fits
     in this machine's memory beside the run (memory.helper_fits)."""
-    start, why_not = compile_ahead_helper.wanted(res.config.run.compile_ahead)
-    if start and not fits:
-        start, why_not = False, compile_ahead_helper.NO_ROOM
+    start, why_not = compile_ahead_helper.wanted(res.config.run.compile_ahead, fits)
     if not start:
         return None, {"started": False, "why_not": why_not}
     watch = compile_ahead_helper.CompileAhead(run_dir / rundir.CONFIG_FILE, res.config.numerics.l0,

@@ -61,6 +61,7 @@ def test_when_a_run_may_start_the_helper(monkeypatch):
     monkeypatch.delenv(compile_ahead.ENVIRONMENT_SWITCH, raising=False)
     monkeypatch.setattr(compile_ahead, "usable_cores", lambda: 2)
     assert compile_ahead.wanted(True) == (True, "")
+    assert compile_ahead.wanted(True, fits=False) == (False, compile_ahead.NO_ROOM)
     assert compile_ahead.wanted(False) == (False, "run.compile_ahead is false")
     monkeypatch.setenv(compile_ahead.ENVIRONMENT_SWITCH, "0")
     assert compile_ahead.wanted(True) == (False, "MPSFRAME_COMPILE_AHEAD=0")
