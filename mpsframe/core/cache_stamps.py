@@ -147,10 +147,6 @@ class ImportClosureLocator(caching._CacheLocator):
         self._inner = inner
         self._imports = imports
 
-    @property
-    def imports(self) -> tuple[Path, ...]:
-        return self._imports
-
     def ensure_cache_path(self):
         self._inner.ensure_cache_path()
 
