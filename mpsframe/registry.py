@@ -76,19 +76,33 @@ class Registry(Generic[T]):
     def _load_builtins_and_entry_points(self) -> None:
         if self._loaded:
             return
-        self._loaded = True
-        for mod in self._builtin_modules:
+        self._loaded = True  # before the imports: a module being imported may look names up
+        try:
+            for mod in self._builtin_modules:
+                self._current_origin = "built-in"
+                try:
+                    importlib.import_module(mod)
+                except Exception as exc:  # a dependency too old or too new for this code, say
+                    raise RegistryError(
+                        f"built-in {self.kind} module {mod} failed to import: {type(exc).__name__}: {exc}. "
+                        "The installation is broken or one of its dependencies does not fit the versions "
+                        "pyproject.toml asks for; reinstall mpsframe (pip install -e .) in a fresh environment"
+                    ) from exc
+            for ep in importlib.metadata.entry_points(group=self.group):
+                self._current_origin = f"entry point {ep.value}"
+                try:
+                    obj = ep.load()
+                except Exception as exc:  # a broken third-party plugin must not hide the others
+                    raise RegistryError(f"{self.kind} plugin entry point '{ep.name}' ({ep.value}) failed to load: {exc}") from exc
+                if getattr(obj, "name", None) and obj not in [e.impl for e in self._entries.values()]:
+                    self.register(obj)
+        except BaseException:
+            # not loaded: the next lookup fails the same way, instead of finding the names
+            # of the modules before the broken one only ("unknown solver type 'pcg'")
+            self._loaded = False
+            raise
+        finally:
             self._current_origin = "built-in"
-            importlib.import_module(mod)
-        for ep in importlib.metadata.entry_points(group=self.group):
-            self._current_origin = f"entry point {ep.value}"
-            try:
-                obj = ep.load()
-            except Exception as exc:  # a broken third-party plugin must not hide the others
-                raise RegistryError(f"{self.kind} plugin entry point '{ep.name}' ({ep.value}) failed to load: {exc}") from exc
-            if getattr(obj, "name", None) and obj not in [e.impl for e in self._entries.values()]:
-                self.register(obj)
-        self._current_origin = "built-in"
 
     # -- lookup ---------------------------------------------------------------------
     def get(self, name: str) -> T:
