@@ -12,6 +12,8 @@ from pydantic import ValidationError
 import inflow_scenes
 from mpsframe.config.models import Inflow, Scene
 
+trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2.0 has it as trapz only
+
 
 def _scene(dim=2, **inflow):
     scene = inflow_scenes.channel(dim, 0.02)["scene"]
@@ -55,14 +57,14 @@ def test_the_volume_entered_is_the_exact_integral_of_the_hydrograph():
     rate = np.interp(t, [0.5, 2.0, 3.0, 5.0], [0.0, 0.06, 0.02, 0.0])
     for end in (0.3, 1.0, 2.5, 4.0, 6.0):
         m = t <= end
-        assert f.volume_by(end, 0.1) == pytest.approx(np.trapezoid(rate[m], t[m]), abs=1e-9)
+        assert f.volume_by(end, 0.1) == pytest.approx(trapezoid(rate[m], t[m]), abs=1e-9)
     assert f.volume_by(6.0, 0.1) == pytest.approx(0.5 * 1.5 * 0.06 + 0.5 * (0.06 + 0.02) + 0.5 * 2.0 * 0.02)
     # a station record read once into arrays: still exact, and a new list is read anew
     t_rec = np.linspace(0.0, 600.0, 5001)
     record = np.column_stack([t_rec, 0.05 + 0.03 * np.sin(t_rec / 20.0)]).tolist()
     long = Inflow(name="r", direction="+x", at=0.0, min=[0.0], max=[0.1], discharge=record)
     fine = np.linspace(0.0, 333.3, 3_333_001)
-    assert long.volume_by(333.3, 0.1) == pytest.approx(np.trapezoid(np.interp(fine, *zip(*record)), fine), rel=1e-9)
+    assert long.volume_by(333.3, 0.1) == pytest.approx(trapezoid(np.interp(fine, *zip(*record)), fine), rel=1e-9)
     assert long.rate_at(100.0, 0.1) == pytest.approx(0.05 + 0.03 * np.sin(5.0), abs=1e-6)
     other = long.model_copy(update={"discharge": [[0.0, 1.0], [10.0, 3.0]]})
     assert other.rate_at(5.0, 0.1) == 2.0 and other.volume_by(10.0, 0.1) == pytest.approx(20.0)

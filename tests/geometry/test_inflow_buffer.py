@@ -13,6 +13,8 @@ from mpsframe.config.models import Config, FluidBox
 from mpsframe.geometry.inflow import build_inflow_buffers, travelled_by
 from mpsframe.geometry.lattice import WALL, build_particles
 
+trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2.0 has it as trapz only
+
 L0 = 0.02
 
 
@@ -119,14 +121,14 @@ def test_a_critical_pistons_travel_is_the_integral_of_the_rate_over_the_open_are
     speed = rate / (rows * L0)  # m/s, a step each time a row opens or closes
     for end in (0.4, 2.0, 3.3, 6.0):
         m = t <= end  # the trapezoid rule errs by up to a sample's dt at each of the 18 steps
-        assert travelled_by(f, b, end) == pytest.approx(np.trapezoid(speed[m], t[m]), abs=1e-5)
+        assert travelled_by(f, b, end) == pytest.approx(trapezoid(speed[m], t[m]), abs=1e-5)
     # a gauging station's record: 2,000 points, each a row threshold or more apart at times
     t_station = np.linspace(0.5, 6.0, 2000)
     q_station = 0.04 + 0.035 * np.sin(7.0 * t_station) * np.cos(1.3 * t_station)
     station = f.model_copy(update={"discharge": np.column_stack([t_station, q_station]).tolist()})
     rate = np.interp(t, t_station, q_station)
     rows = np.clip(np.ceil((rate**2 / 9.8) ** (1 / 3) / L0 - 1e-7), 1, 10)
-    assert travelled_by(station, b, 6.0) == pytest.approx(np.trapezoid(rate / (rows * L0), t), rel=1e-4)
+    assert travelled_by(station, b, 6.0) == pytest.approx(trapezoid(rate / (rows * L0), t), rel=1e-4)
     face = scene.model_copy(deep=True)
     face.inflows[0].entry = "face"
     (fb,) = build_inflow_buffers(face, L0, wall_layers=2, dummy_layers=0)

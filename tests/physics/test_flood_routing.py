@@ -21,6 +21,8 @@ from mpsframe.assembly.run import run_simulation
 from mpsframe.report.inflow_faces import fed_faces
 from mpsframe.report.shallow_water import grid_from_scene, section_samples, simulate
 
+trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2.0 has it as trapz only
+
 CONFIG = Path(__file__).resolve().parents[2] / "configs" / "flood2d.yaml"
 T_END = 7.0  # s
 
@@ -52,6 +54,6 @@ def test_the_wave_arrives_when_the_shallow_water_model_has_it(both):
 def test_its_peak_and_volume_at_2_m_follow_the_shallow_water_model(both):
     gauges, q, (t, h, q_swe) = both
     assert gauges["x2"].max() == pytest.approx(h[:, 0].max(), rel=0.10)
-    ours, theirs = np.trapezoid(q["x2_q_m2ps"], q["t_s"]), np.trapezoid(q_swe, t)
+    ours, theirs = trapezoid(q["x2_q_m2ps"], q["t_s"]), trapezoid(q_swe, t)
     assert ours == pytest.approx(theirs, rel=0.05)
     assert theirs > 0.2  # m^2: most of the 0.32 m^2 the inflow brings by 8 s has passed

@@ -28,6 +28,7 @@ def test_vtk_collection_continues(tmp_path):
 
 
 def test_mcap_continuation_is_a_second_file(tmp_path):
+    pytest.importorskip("mcap")
     info = S.run_info(tmp_path, 2, 100)
     S.drive(McapSink(McapParams()), info, [S.frame(i, 100, 2) for i in range(3)])
     first = (tmp_path / "run.mcap").read_bytes()
