@@ -7,6 +7,8 @@ import math
 import os
 from typing import Mapping
 
+import numpy as np
+
 MIB = 1024.0 * 1024.0
 NEIGHBOUR_INDEX_BYTES = 4  # int32 entries of the CSR neighbour list (core/neighbours.py)
 PPE_ENTRY_BYTES = 12  # float64 value + int32 column index per CSR non-zero
@@ -20,6 +22,25 @@ RUNTIME_BASELINE_MIB = 200
 # session, docs/figures/bench_first_run_memory.json)
 FIRST_RUN_COMPILE_MIB = 400
 COMPILE_HELPER_MIB = 520
+
+
+def fluid_lattice_count(scene, l0: float) -> float:
+    """About how many fluid particles the lattice puts in ``scene``'s fluid blocks at
+    spacing ``l0`` (m): their volume inside the domain over l0^D, before any is built (a
+    block's part inside a solid is counted too, and an inflow's water is not)."""
+    lo, hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)
+    volume = 0.0
+    for block in scene.fluid:
+        extent = np.minimum(np.asarray(block.max, float), hi) - np.maximum(np.asarray(block.min, float), lo)
+        volume += float(np.prod(np.clip(extent, 0.0, None)))
+    return volume / l0 ** scene.dimension
+
+
+def fluid_state_mib(scene, l0: float) -> float:
+    """What the fluid particles' state holds at the least (MiB): the arrays every particle
+    has from the start (x, v and normal, D float64 each; p and depth, float64; type, int8;
+    core/state.py), for :func:`fluid_lattice_count` particles."""
+    return fluid_lattice_count(scene, l0) * (8.0 * (3 * scene.dimension + 2) + 1.0) / MIB
 
 
 def helper_fits(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> bool:

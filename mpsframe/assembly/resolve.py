@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from mpsframe.assembly.memory import fluid_lattice_count, fluid_state_mib, memory_for_this_run_mib
 from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
 from mpsframe.config.models import Config, downward_g
@@ -114,6 +115,23 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
                               f"there (move the domain's {'xyz'[f.axis]} {bound} back).")
 
 
+def _check_lattice_fits(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where numerics.l0 gives more fluid particles than this machine can hold
+    (l0 = 1e-9 typed for 1e-3): refused before the lattice is generated, which would
+    otherwise run out of memory, or for hours, without a word."""
+    have = memory_for_this_run_mib()
+    l0 = cfg.numerics.l0
+    need = fluid_state_mib(cfg.scene, l0)
+    if have is not None and need > have:
+        raise ConfigError(
+            f"invalid config: {format_location(('numerics', 'l0'), lines, source)}: l0 = {l0:g} m fills the "
+            f"fluid blocks with about {fluid_lattice_count(cfg.scene, l0):.3g} particles, whose positions, "
+            f"velocities and pressures alone take about {need / 1024:.3g} GiB, more than the "
+            f"{have / 1024:.1f} GiB this machine has available; numerics.l0 is in m (the shipped configs use "
+            "0.005 to 0.06)."
+        )
+
+
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
     scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
@@ -162,6 +180,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
                 f"the {kind} stage '{stage.name}' {problem}."
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
+    _check_lattice_fits(cfg, lines, source)  # first: the inflows' check builds their lattice
     _check_inflows_fit(cfg, lines, source)
     if cfg.numerics.laplacian != "standard" and stages["solver"].requires_symmetric:
         raise ConfigError(

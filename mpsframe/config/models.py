@@ -18,7 +18,7 @@ Vector = list[float]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
 
 # -- geometry ------------------------------------------------------------------------------

@@ -129,7 +129,7 @@ class Schedule(BaseModel):
     """When a sink is due: every ``every_s`` of simulated time, every ``every_steps``
     steps, or every ``every_wall_s`` of wall-clock time (the first that applies)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     every_s: float | None = Field(None, gt=0, description="simulated-time interval, s")
     every_steps: int | None = Field(None, gt=0, description="step interval")

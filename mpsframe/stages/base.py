@@ -20,7 +20,7 @@ from mpsframe.core.kernels import PLUGIN
 class StageParams(BaseModel):
     """Base of every stage's parameters: unknown keys are errors."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
 
 @dataclass(frozen=True)

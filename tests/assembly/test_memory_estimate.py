@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mpsframe.assembly.memory import memory_estimate
+from mpsframe.assembly.memory import fluid_lattice_count, fluid_state_mib, memory_estimate
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.base import vector_bytes
@@ -193,3 +193,31 @@ def test_sink_frames_are_the_copies_the_solver_hands_the_outputs(monkeypatch):
     bare = memory_estimate(build_simulation(resolve_file(CONFIGS / "collapse2d.yaml", ["outputs=[]"])))
     assert mem["total"] - bare["total"] == pytest.approx(mem["sink_frames"], rel=1e-12)
     assert bare["sink_frame"] == 0.0 and mem["sink_frame"] / MIB > 0
+
+
+@pytest.mark.parametrize("config, overrides", [
+    ("collapse2d.yaml", []),
+    ("cadam2d.yaml", ["numerics.l0=0.05"]),
+    ("bend90.yaml", ["numerics.l0=0.1"]),
+])
+def test_the_fluid_count_before_the_build_is_the_lattices(config, overrides):
+    """What the refusal of a far too small l0 counts before any lattice exists (the fluid
+    blocks' volume over l0^D) against the fluid the lattice builds, and the state it sizes
+    against the arrays the run holds for that fluid."""
+    sim = build_simulation(resolve_file(CONFIGS / config, overrides))
+    scene, l0 = sim.res.config.scene, sim.res.config.numerics.l0
+    built = sim.particles.counts()["fluid"]
+    assert fluid_lattice_count(scene, l0) == pytest.approx(built, rel=0.05)
+    held = sum(a.nbytes for a in sim.state.arrays.values()) * built / sim.state.n / 2**20
+    assert fluid_state_mib(scene, l0) * built / fluid_lattice_count(scene, l0) <= held
+
+
+def test_a_fluid_block_counts_only_inside_the_domain():
+    from mpsframe.config.models import Scene
+
+    scene = Scene.model_validate({
+        "name": "overhang", "dimension": 2, "domain": {"min": [0.0, 0.0], "max": [1.0, 1.0]},
+        "fluid": [{"min": [-1.0, 0.0], "max": [0.5, 0.5]}, {"min": [2.0, 0.0], "max": [3.0, 0.5]}],
+        "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [1.0, 1.0]}],
+    })
+    assert fluid_lattice_count(scene, 0.05) == pytest.approx(0.25 / 0.05**2)

@@ -13,6 +13,12 @@ BAD_VALUES = [
     ("unknown_key", {"scene": {"bogus": 1}}, "scene.bogus", True),
     ("wrong_type", {"numerics": {"dt": "fast"}}, "numerics.dt", True),
     ("l0_zero", {"numerics": {"l0": 0}}, "numerics.l0", True),
+    ("l0_infinite", {"numerics": {"l0": float("inf")}}, "numerics.l0", True),
+    ("density_nan", {"physics": {"rho": float("nan")}}, "physics.rho", True),
+    ("stage_param_infinite", {"numerics": {"stages": {"solver": {"type": "cg", "rtol": float("inf")}}}},
+     "numerics.stages.solver.rtol", True),
+    # 2.5e+13 particles: refused before the lattice is generated, which ran out of memory
+    ("l0_beyond_memory", {"numerics": {"l0": 1e-7}}, "fills the fluid blocks with about 2.5e+13 particles", True),
     ("re_below_l0", {"numerics": {"re_laplacian": 0.5}}, "numerics.re_laplacian", True),
     ("negative_density", {"physics": {"rho": -1000.0}}, "physics.rho", True),
     ("end_before_start", {"run": {"start_time": 0.5, "end_time": 0.1}}, "end_time", True),
@@ -158,6 +164,14 @@ def test_missing_file(tmp_path, monkeypatch, capsys, mps):
     assert code == 2
     assert "nowhere.yaml does not exist" in mps.assert_one_paragraph_error(err)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_file_that_is_not_utf8_is_refused(tmp_path, capsys, mps):
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes("scene: {name: r\u00e9servoir}\n".encode("latin-1"))
+    code, err = _main(capsys, ["check", path])
+    assert code == 2
+    assert "latin1.yaml is not UTF-8 text: byte 15 is 0xe9" in mps.assert_one_paragraph_error(err)
 
 
 def test_malformed_yaml_in_process(tmp_path, capsys, mps):
