@@ -157,6 +157,10 @@ def load_plugin_file(path: Path) -> Any:
     except Exception as exc:
         del sys.modules[mod_name]
         raise RegistryError(f"plugin file {path} failed to import: {type(exc).__name__}: {exc}") from exc
+    except SystemExit as exc:  # sys.exit() at its top level would end mpsframe without a word
+        del sys.modules[mod_name]
+        raise RegistryError(f"plugin file {path} called sys.exit({exc.code!r}) at import; a plugin file "
+                            "registers stages and sinks, it must not exit") from None
     finally:
         _origin_stack.pop()
     _loaded_files[path] = module

@@ -63,3 +63,13 @@ def test_unknown_type_lists_valid_names(tmp_path, capsys, mps, wendland_scene):
     assert code == 2
     assert "unknown kernel type 'wendlandd'" in msg
     assert "singularity_free (built-in)" in msg and "wendland (plugin file wendland_kernel.py)" in msg
+
+
+def test_a_plugin_that_exits_at_import_is_a_config_error(tmp_path, capsys, mps):
+    """sys.exit() at a plugin's top level ended mpsframe with that status and no word."""
+    (tmp_path / "quits.py").write_text("import sys\nsys.exit(3)\n")
+    scene = mps.write_scene(tmp_path / "quits.yaml", mps.tiny_scene_dict(plugins=["quits.py"]))
+    code = cli.main(["check", str(scene)])
+    msg = mps.assert_one_paragraph_error(capsys.readouterr().err)
+    assert code == 2
+    assert "plugins.0" in msg and "quits.py called sys.exit(3) at import" in msg

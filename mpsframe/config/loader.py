@@ -23,13 +23,25 @@ LineMap = dict[tuple, "int | str"]
 """Key path -> the line it is on in the file, or the ``--set`` item that gave its value."""
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, path: tuple, first: int, again: int):
+        self.path, self.first, self.again = path, first, again
+
+
 def _line_map(node: yaml.Node, path: tuple = (), out: LineMap | None = None) -> LineMap:
+    """Key path -> line of ``node``'s keys; raises _DuplicateKey where a mapping names a key
+    twice (YAML would keep the last without a word)."""
     out = {} if out is None else out
     out.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
         for key_node, value_node in node.value:
             key = key_node.value
-            out[path + (key,)] = key_node.start_mark.line + 1
+            line = key_node.start_mark.line + 1
+            if isinstance(key, str) and key in seen:
+                raise _DuplicateKey(path + (key,), seen[key], line)
+            seen[key] = line
+            out[path + (key,)] = line
             _line_map(value_node, path + (key,), out)
     elif isinstance(node, yaml.SequenceNode):
         for k, item in enumerate(node.value):
@@ -44,16 +56,23 @@ def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
+        lines = _line_map(node) if node is not None else {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise ConfigError(f"{path}: malformed YAML{where}: {problem}.") from None
+    except _DuplicateKey as dup:
+        key = ".".join(map(str, dup.path))
+        raise ConfigError(f"{path}: the key {key} is given twice, at line {dup.first} and at line {dup.again}; "
+                          "YAML would keep the second only, so remove one of them.") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: malformed YAML: its lists or sections nest too deeply to read.") from None
     if data is None:
         raise ConfigError(f"{path} is empty; a scene file needs scene, numerics and run sections.")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping (scene:, physics:, numerics:, run:, outputs:), not a {type(data).__name__}.")
-    return data, (_line_map(node) if node is not None else {})
+    return data, lines
 
 
 def _names_a_choice(parts: list[str]) -> bool:

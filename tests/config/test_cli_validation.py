@@ -174,6 +174,21 @@ def test_a_file_that_is_not_utf8_is_refused(tmp_path, capsys, mps):
     assert "latin1.yaml is not UTF-8 text: byte 15 is 0xe9" in mps.assert_one_paragraph_error(err)
 
 
+@pytest.mark.parametrize("text,needle", [
+    ("scene: {name: tiny}\nnumerics: {l0: 0.05}\nscene: {name: other}\n",
+     "the key scene is given twice, at line 1 and at line 3"),
+    ("scene:\n  name: tiny\n  dimension: 2\n  name: other\n", "the key scene.name is given twice, at line 2 and at line 4"),
+    ("scene: " + "[" * 5000 + "]" * 5000 + "\n", "nest too deeply to read"),
+], ids=["top_level_key", "key_in_a_section", "nested_5000_deep"])
+def test_a_key_given_twice_or_nesting_past_the_parser_is_refused(tmp_path, capsys, mps, text, needle):
+    """YAML keeps the last of two equal keys without a word (an edit that set the value
+    twice would run with one of them); a file nested 5,000 deep ended in RecursionError."""
+    path = mps.write_scene(tmp_path / "twice.yaml", text=text)
+    code, err = _main(capsys, ["check", path])
+    assert code == 2
+    assert needle in mps.assert_one_paragraph_error(err)
+
+
 def test_malformed_yaml_in_process(tmp_path, capsys, mps):
     path = mps.write_scene(tmp_path / "broken.yaml", text="scene:\n  name: [tiny\nnumerics: {l0: 0.05}\n")
     code, err = _main(capsys, ["check", path])
