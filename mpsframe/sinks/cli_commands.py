@@ -7,6 +7,7 @@ interrupted; every error is one paragraph on stderr, no traceback.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import textwrap
 from pathlib import Path
@@ -65,6 +66,12 @@ def cmd_export(args: argparse.Namespace) -> int:
     first = args.recording[0]
     # <stem>.export.rrd beside it, so that the rerun sink's run.rrd in a run directory stays
     out = args.rrd or (first / "run.export.rrd" if first.is_dir() else first.with_name(f"{first.stem}.export.rrd"))
+    if out.is_dir():
+        return _fail(f"mpsframe export: the output {out} is a directory; name the file to write (--rrd OUT.rrd).",
+                     BAD_INPUT)
+    if not out.parent.is_dir():
+        return _fail(f"mpsframe export: the output's folder {out.parent} does not exist; create it or name "
+                     "another (--rrd OUT.rrd).", BAD_INPUT)
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
                                                                         ("discharges", "discharge"),
@@ -76,8 +83,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def _positive_or_zero(text: str) -> float:
     v = float(text)
-    if v < 0:
-        raise argparse.ArgumentTypeError("must be >= 0")
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError("must be a finite number >= 0")
     return v
 
 

@@ -19,8 +19,27 @@ def test_register_commands_sets_func():
     assert callable(a.func) and a.rate == 2.0 and a.topics == ["/a", "/b"]
     b = parser.parse_args(["export", "x.mcap", "--rrd", "y.rrd"])
     assert callable(b.func) and str(b.rrd) == "y.rrd"
-    with pytest.raises(SystemExit):
-        parser.parse_args(["replay", "x.mcap", "--rate", "-1"])
+    for rate in ("-1", "nan", "inf"):  # nan and inf were taken, and replayed as if 0
+        with pytest.raises(SystemExit):
+            parser.parse_args(["replay", "x.mcap", "--rate", rate])
+
+
+@pytest.mark.parametrize("out, needle", [
+    (".", "the output {tmp} is a directory; name the file to write"),
+    ("no/such/out.rrd", "the output's folder {tmp}/no/such does not exist"),
+])
+def test_export_refuses_an_output_it_cannot_write(tmp_path, capsys, out, needle):
+    """An --rrd that is a folder, or inside a missing one: bad input (2) that names it,
+    where it was a failure (1) with an errno text, or blamed on reading the recording."""
+    import _synth as S
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    pytest.importorskip("mcap_ros2")
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, 10), [S.frame(0, 10, 2)])
+    target = tmp_path if out == "." else tmp_path / out
+    assert main(["export", str(tmp_path / "run.mcap"), "--rrd", str(target)]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert needle.format(tmp=tmp_path) in err and "Traceback" not in err
 
 
 @pytest.mark.parametrize("command", ["replay", "export"])
