@@ -80,8 +80,18 @@ def _checkpoint(sim: Simulation, res: Resolved, clock: RunClock, outputs: Output
     this state are cut back to it (sinks/base.py: open_csv_series)."""
     outputs.drain()
     summary = make_summary("running", "", res, sim, clock, outputs, run_dir, "running")
-    rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
-    rundir.write_summary(run_dir, summary)
+    try:
+        rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
+        rundir.write_summary(run_dir, summary)
+    except OSError as exc:  # a full disk: the run stops as for a sink that fails
+        raise OutputFailure(f"the checkpoint at step {sim.step_index}, t = {sim.t:.6g} s could not be written: "
+                            f"{_os_reason(exc)}") from None
+
+
+def _os_reason(exc: OSError) -> str:
+    """'No space left on device' (and the file, where the error names one)."""
+    reason = exc.strerror or str(exc)
+    return f"{exc.filename}: {reason}" if getattr(exc, "filename", None) else reason
 
 
 class RunNotStarted(rundir.RunDirError):
@@ -259,6 +269,9 @@ def run_simulation(
         status, reason, message = "failed", "step_failure", failure_message(sim, exc)
     except OutputFailure as exc:
         status, reason, message = "failed", "output_failure", str(exc)
+    except OSError as exc:  # the run directory's own files (the summary of a status line): a full disk
+        status, reason = "failed", "output_failure"
+        message = f"writing the run directory failed after step {sim.step_index}: {_os_reason(exc)}"
     except BaseException as exc:  # KeyboardInterrupt (second signal) or a bug: record, then re-raise
         pending = exc
         if interrupted(exc):
@@ -275,16 +288,26 @@ def run_simulation(
         if bar is not None:
             bar.close()
     summary = make_summary(status, message, res, sim, clock, outputs, run_dir, reason)
+    errors = []
     if sim is not None:
-        rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
+        try:
+            rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
+        except OSError as exc:  # a full disk: what the file held before (a checkpoint) stays
+            errors.append(f"the state at step {sim.step_index}, t = {sim.t:.6g} s could not be saved "
+                          f"({_os_reason(exc)}); {rundir.FINAL_STATE_FILE} keeps the last checkpoint's, if one was written")
     if outputs is not None:
-        errors = outputs.close(summary)
-        if errors and status != "failed":
-            status, reason, message = "failed", "output_failure", "; ".join(errors)
-        elif errors:
-            message += " (also: " + "; ".join(errors) + ")"
+        errors += outputs.close(summary)
+    if errors and status != "failed":
+        status, reason, message = "failed", "output_failure", "; ".join(errors)
+    elif errors:
+        message += " (also: " + "; ".join(errors) + ")"
     summary = make_summary(status, message, res, sim, clock, outputs, run_dir, reason)
-    rundir.write_summary(run_dir, summary)
+    try:
+        rundir.write_summary(run_dir, summary)
+    except OSError as exc:  # the end message still says what happened, from the summary in memory
+        summary["message"] = message = message + f" (also: {rundir.SUMMARY_FILE} could not be written: {_os_reason(exc)})"
+        if summary["status"] != "failed":
+            summary["status"], summary["stop_reason"] = "failed", "output_failure"
     if pending is not None:
         raise pending
     return summary

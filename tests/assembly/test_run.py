@@ -5,6 +5,7 @@ and a forced step failure.  Plumbing only: tiny scenes, a few steps, no physics.
 from __future__ import annotations
 
 import csv
+import errno
 import json
 from pathlib import Path
 from typing import ClassVar
@@ -200,6 +201,46 @@ def test_step_failure_is_recorded(tmp_path, mps):
     assert js["status"] == "failed" and js["steps"] == 0
     assert _rows(out / "gauges.csv")[1][0] == "0"  # the frame at start_time was written
     assert (out / "final_state.npz").is_file()
+
+
+def _full_disk(*args, **kwargs):
+    raise OSError(errno.ENOSPC, "No space left on device")
+
+
+def test_a_state_that_cannot_be_saved_fails_the_run_and_the_summary_says_so(tmp_path, mps, monkeypatch):
+    """A full disk at the end: the OSError of the final state escaped before summary.json
+    was written, which kept saying 'running' at step 0, and the CLI called it bad input."""
+    monkeypatch.setattr(rundir, "write_final_state", _full_disk)
+    _, out, summary = _run(tmp_path, mps)
+    assert summary["status"] == "failed" and summary["stop_reason"] == "output_failure"
+    assert "the state at step 5, t = 0.01 s could not be saved (No space left on device)" in summary["message"]
+    js = rundir.read_summary(out)
+    assert js["status"] == "failed" and js["steps"] == 5 and js["message"] == summary["message"]
+
+
+def test_a_checkpoint_that_cannot_be_written_stops_the_run_as_a_failed_output(tmp_path, mps, monkeypatch):
+    monkeypatch.setattr(rundir, "write_final_state", _full_disk)
+    _, out, summary = _run(tmp_path, mps, overrides=["run.end_time=1.0", "run.checkpoint_every_wall_s=1e-6"])
+    assert summary["status"] == "failed" and summary["stop_reason"] == "output_failure"
+    assert summary["message"].startswith("the checkpoint at step 1, t = 0.002 s could not be written: "
+                                         "No space left on device")
+    assert "(also: the state at step 1" in summary["message"]
+    assert rundir.read_summary(out)["steps"] == 1
+
+
+def test_a_summary_that_cannot_be_written_is_reported_from_memory(tmp_path, mps, monkeypatch):
+    write_summary = rundir.write_summary
+
+    def full_at_the_end(run_dir, summary):
+        if summary["status"] != "running":
+            _full_disk()
+        write_summary(run_dir, summary)
+
+    monkeypatch.setattr(rundir, "write_summary", full_at_the_end)
+    _, out, summary = _run(tmp_path, mps)
+    assert summary["status"] == "failed" and summary["stop_reason"] == "output_failure"
+    assert summary["message"].endswith("(also: summary.json could not be written: No space left on device)")
+    assert rundir.read_summary(out)["status"] == "running"  # the last one it could write
 
 
 def test_run_info_handed_to_sinks(tmp_path, mps):
