@@ -271,7 +271,8 @@ def run_simulation(
         status, reason, message = "failed", "output_failure", str(exc)
     except OSError as exc:  # the run directory's own files (the summary of a status line): a full disk
         status, reason = "failed", "output_failure"
-        message = f"writing the run directory failed after step {sim.step_index}: {_os_reason(exc)}"
+        after = "" if sim is None else f" after step {sim.step_index}"
+        message = f"writing the run directory failed{after}: {_os_reason(exc)}"
     except BaseException as exc:  # KeyboardInterrupt (second signal) or a bug: record, then re-raise
         pending = exc
         if interrupted(exc):
@@ -305,7 +306,7 @@ def run_simulation(
     try:
         rundir.write_summary(run_dir, summary)
     except OSError as exc:  # the end message still says what happened, from the summary in memory
-        summary["message"] = message = message + f" (also: {rundir.SUMMARY_FILE} could not be written: {_os_reason(exc)})"
+        summary["message"] = message + f" (also: {rundir.SUMMARY_FILE} could not be written: {_os_reason(exc)})"
         if summary["status"] != "failed":
             summary["status"], summary["stop_reason"] = "failed", "output_failure"
     if pending is not None:
