@@ -43,6 +43,26 @@ def fluid_state_mib(scene, l0: float) -> float:
     return fluid_lattice_count(scene, l0) * (8.0 * (3 * scene.dimension + 2) + 1.0) / MIB
 
 
+def fluid_minimum_mib(cfg) -> float:
+    """What the fluid particles of ``cfg``'s scene hold at the least once a step has run
+    (MiB), before any is built: their state (:func:`fluid_state_mib`), one neighbour list
+    at the pipeline's largest radius without a skin (4 B per lattice neighbour), and a PPE
+    row each with its Laplacian stencil (12 B per non-zero), every particle counted with a
+    full lattice neighbourhood.  Left out: the wall particles, the skin, the search's second
+    copy of its pairs, the solver's workspace and the outputs' frames; a step of the
+    shipped configs holds 1.8-3.0 times this (tests/assembly/test_memory_estimate.py), so
+    a run this exceeds the machine's memory cannot fit."""
+    from mpsframe.assembly.pipeline import list_radii, scene_context
+    from mpsframe.core.lattice import stencil_offsets
+
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    ctx = scene_context(cfg)
+    r_max = list_radii(ctx)[0]
+    listed = len(stencil_offsets(scene.dimension, l0, r_max)) * NEIGHBOUR_INDEX_BYTES
+    ppe_row = (1 + len(stencil_offsets(scene.dimension, l0, ctx.re_lap))) * PPE_ENTRY_BYTES
+    return fluid_state_mib(scene, l0) + fluid_lattice_count(scene, l0) * (listed + ppe_row) / MIB
+
+
 def helper_fits(sim, have_mib: float | None, mem: Mapping[str, float] | None = None) -> bool:
     """Whether a first run of ``sim`` and its compile-ahead helper fit in ``have_mib``
     together (True where that is unknown): a run starts no helper where they would not."""

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 
 from mpsframe.assembly.inflows import InflowFailure, inflow_phase, inflow_speeds
 from mpsframe.assembly.resolve import Resolved
-from mpsframe.config.models import downward_g
+from mpsframe.config.models import Config, downward_g
 from mpsframe.core import lattice as lattice_constants
 from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
@@ -104,8 +104,9 @@ class SolverStats:
         }
 
 
-def scene_context(res: Resolved, kernel=None) -> BuildContext:
-    cfg = res.config
+def scene_context(cfg: Config, kernel=None) -> BuildContext:
+    """The lattice constants and radii (m) of ``cfg``'s scene; with ``kernel``, the kernel's
+    reference number densities and the Laplacian's lambda too."""
     n = cfg.numerics
     l0 = n.l0
     ctx = BuildContext(
@@ -236,8 +237,8 @@ def build_simulation(res: Resolved) -> Simulation:
     cfg = res.config
     n = cfg.numerics
     t_compile = time.perf_counter()
-    kernel = res.stages["kernel"].build(scene_context(res))
-    ctx = scene_context(res, kernel)
+    kernel = res.stages["kernel"].build(scene_context(cfg))
+    ctx = scene_context(cfg, kernel)
     particles = build_particles(cfg.scene, n.l0, n.wall_layers, n.dummy_layers, n.wall_clearance * n.l0,
                                 start_time=cfg.run.start_time, gravity=downward_g(cfg.physics.gravity))
     state = ParticleState.from_arrays(particles.x, particles.type, particles.v, particles.normal, particles.depth)

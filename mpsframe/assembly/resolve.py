@@ -14,7 +14,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from mpsframe.assembly.memory import fluid_lattice_count, fluid_state_mib, memory_for_this_run_mib
+from mpsframe.assembly.memory import fluid_lattice_count, fluid_minimum_mib, fluid_state_mib, memory_for_this_run_mib
 from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
 from mpsframe.config.models import Config, downward_g
@@ -117,18 +117,21 @@ def _check_inflows_fit(cfg: Config, lines: LineMap, source: str) -> None:
 
 def _check_lattice_fits(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError where numerics.l0 gives more fluid particles than this machine can hold
-    (l0 = 1e-9 typed for 1e-3): refused before the lattice is generated, which would
-    otherwise run out of memory, or for hours, without a word."""
+    (l0 = 1e-9 typed for 1e-3, or 0.002 for 0.02): refused before the lattice is generated,
+    which would otherwise take minutes to hours and then run out of memory."""
     have = memory_for_this_run_mib()
+    if have is None:
+        return
     l0 = cfg.numerics.l0
-    need = fluid_state_mib(cfg.scene, l0)
-    if have is not None and need > have:
+    need, what = fluid_state_mib(cfg.scene, l0), "whose positions, velocities and pressures alone take about"
+    if need <= have:  # then l0 is not so small that its stencils would be slow to count
+        need, what = fluid_minimum_mib(cfg), "whose state, neighbour lists and pressure equation take at least"
+    if need > have:
         raise ConfigError(
             f"invalid config: {format_location(('numerics', 'l0'), lines, source)}: l0 = {l0:g} m fills the "
-            f"fluid blocks with about {fluid_lattice_count(cfg.scene, l0):.3g} particles, whose positions, "
-            f"velocities and pressures alone take about {need / 1024:.3g} GiB, more than the "
-            f"{have / 1024:.1f} GiB this machine has available; numerics.l0 is in m (the shipped configs use "
-            "0.005 to 0.06)."
+            f"fluid blocks with about {fluid_lattice_count(cfg.scene, l0):.3g} particles, {what} "
+            f"{need / 1024:.3g} GiB, more than the {have / 1024:.1f} GiB this machine has available; numerics.l0 "
+            "is in m (the shipped configs use 0.005 to 0.06), and the particles go as l0^-D."
         )
 
 

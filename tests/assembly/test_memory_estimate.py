@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mpsframe.assembly.memory import fluid_lattice_count, fluid_state_mib, memory_estimate
+from mpsframe.assembly.memory import fluid_lattice_count, fluid_minimum_mib, fluid_state_mib, memory_estimate
 from mpsframe.assembly.pipeline import build_simulation
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.stages.base import vector_bytes
@@ -221,3 +221,45 @@ def test_a_fluid_block_counts_only_inside_the_domain():
         "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [1.0, 1.0]}],
     })
     assert fluid_lattice_count(scene, 0.05) == pytest.approx(0.25 / 0.05**2)
+
+
+@pytest.mark.parametrize("config, overrides", [
+    ("collapse2d.yaml", []),
+    ("cadam2d.yaml", ["numerics.l0=0.05"]),
+    ("bend90.yaml", ["numerics.l0=0.1"]),
+    ("building3d.yaml", ["numerics.l0=0.1"]),
+])
+def test_the_minimum_before_the_build_is_less_than_a_step_holds(config, overrides):
+    """The refusal of a too small l0 (resolve._check_lattice_fits) counts, before any
+    lattice exists, the fluid's state, one list without a skin and a PPE row each: a step
+    holds more (the walls, the skin, the search's copy; surface particles, with fewer
+    pairs and no row, are what could make it hold less), so it refuses no run that fits.
+    Measured 1.9-3.0 times the minimum for these scenes; not a uselessly low one."""
+    sim = build_simulation(resolve_file(CONFIGS / config, overrides))
+    cfg = sim.res.config
+    built = sim.particles.counts()["fluid"]
+    sim.step(sim.choose_dt())
+    A, _ = _ppe_system(sim)
+    held = (sum(a.nbytes for a in sim.state.arrays.values()) + _held_by_the_lists(sim)
+            + A.data.nbytes + A.indices.nbytes + A.indptr.nbytes) / 2**20
+    minimum = fluid_minimum_mib(cfg) * built / fluid_lattice_count(cfg.scene, cfg.numerics.l0)
+    assert fluid_state_mib(cfg.scene, cfg.numerics.l0) < fluid_minimum_mib(cfg)
+    assert 1.0 <= held / minimum < 4.0, (held, minimum)
+
+
+def test_an_l0_whose_lists_cannot_fit_is_refused_before_the_build(monkeypatch):
+    """An l0 whose fluid state would fit but whose neighbour lists and PPE could not is
+    refused at resolve with the key and the two sizes; the l0 at which they fit is not."""
+    from mpsframe.assembly import resolve as resolving
+    from mpsframe.config import ConfigError
+
+    fine = resolve_file(CONFIGS / "bend90.yaml", ["numerics.l0=0.05"]).config
+    state, minimum = fluid_state_mib(fine.scene, 0.05), fluid_minimum_mib(fine)
+    monkeypatch.setattr(resolving, "memory_for_this_run_mib", lambda: 0.5 * (state + minimum))
+    with pytest.raises(ConfigError) as refused:
+        resolve_file(CONFIGS / "bend90.yaml", ["numerics.l0=0.05"])
+    message = str(refused.value)
+    assert "numerics.l0 (from --set 'numerics.l0=0.05')" in message
+    assert "whose state, neighbour lists and pressure equation take at least" in message
+    monkeypatch.setattr(resolving, "memory_for_this_run_mib", lambda: 1.01 * minimum)
+    resolve_file(CONFIGS / "bend90.yaml", ["numerics.l0=0.05"])
