@@ -1,6 +1,7 @@
 """Replace a file in one step, so that a reader (or a run killed mid-write) sees the old
 content or the new one, never half a file.  Shared by the run directory (assembly) and
-the file sinks, which do not import each other."""
+the file sinks, which do not import each other; and an OSError told in words, for the
+messages of the CLI, the run and the report."""
 from __future__ import annotations
 
 import os
@@ -34,3 +35,10 @@ def write_text_atomic(path: Path, text: str, *, fsync: bool = False) -> None:
     """Replace ``path`` by ``text`` (UTF-8) in one step."""
     with open_atomic(path, "w", fsync=fsync) as fh:
         fh.write(text)
+
+
+def os_error_reason(exc: OSError) -> str:
+    """'/out/x: No space left on device': the file the error names, where it names one,
+    and the system's reason."""
+    reason = exc.strerror or str(exc)
+    return f"{exc.filename}: {reason}" if getattr(exc, "filename", None) else reason

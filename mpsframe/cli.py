@@ -35,8 +35,9 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 
 def _explain(exc: BaseException) -> str:
     if isinstance(exc, OSError) and not str(exc).strip().endswith("."):
-        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
-        return f"file problem{where}: {exc.strerror or exc}."
+        from mpsframe.atomic_files import os_error_reason
+
+        return f"a file could not be read or written: {os_error_reason(exc)}."
     return str(exc)
 
 

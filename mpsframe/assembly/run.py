@@ -36,6 +36,7 @@ from mpsframe.assembly.resolve import Resolved
 from mpsframe.assembly.resume import ResumeError, ResumePoint, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
 from mpsframe.assembly.summary import RunClock, earlier_segments, failure_message, make_summary, process_age_s
+from mpsframe.atomic_files import os_error_reason
 from mpsframe.sinks.base import RunInfo
 
 
@@ -85,13 +86,7 @@ def _checkpoint(sim: Simulation, res: Resolved, clock: RunClock, outputs: Output
         rundir.write_summary(run_dir, summary)
     except OSError as exc:  # a full disk: the run stops as for a sink that fails
         raise OutputFailure(f"the checkpoint at step {sim.step_index}, t = {sim.t:.6g} s could not be written: "
-                            f"{_os_reason(exc)}") from None
-
-
-def _os_reason(exc: OSError) -> str:
-    """'No space left on device' (and the file, where the error names one)."""
-    reason = exc.strerror or str(exc)
-    return f"{exc.filename}: {reason}" if getattr(exc, "filename", None) else reason
+                            f"{os_error_reason(exc)}") from None
 
 
 class RunNotStarted(rundir.RunDirError):
@@ -272,7 +267,7 @@ def run_simulation(
     except OSError as exc:  # the run directory's own files (the summary of a status line): a full disk
         status, reason = "failed", "output_failure"
         after = "" if sim is None else f" after step {sim.step_index}"
-        message = f"writing the run directory failed{after}: {_os_reason(exc)}"
+        message = f"writing the run directory failed{after}: {os_error_reason(exc)}"
     except BaseException as exc:  # KeyboardInterrupt (second signal) or a bug: record, then re-raise
         pending = exc
         if interrupted(exc):
@@ -295,7 +290,7 @@ def run_simulation(
             rundir.write_final_state(run_dir, sim.t, sim.step_index, sim.state.arrays, summary)
         except OSError as exc:  # a full disk: what the file held before (a checkpoint) stays
             errors.append(f"the state at step {sim.step_index}, t = {sim.t:.6g} s could not be saved "
-                          f"({_os_reason(exc)}); {rundir.FINAL_STATE_FILE} keeps the last checkpoint's, if one was written")
+                          f"({os_error_reason(exc)}); {rundir.FINAL_STATE_FILE} keeps the last checkpoint's, if one was written")
     if outputs is not None:
         errors += outputs.close(summary)
     if errors and status != "failed":
@@ -306,7 +301,7 @@ def run_simulation(
     try:
         rundir.write_summary(run_dir, summary)
     except OSError as exc:  # the end message still says what happened, from the summary in memory
-        summary["message"] = message + f" (also: {rundir.SUMMARY_FILE} could not be written: {_os_reason(exc)})"
+        summary["message"] = message + f" (also: {rundir.SUMMARY_FILE} could not be written: {os_error_reason(exc)})"
         if summary["status"] != "failed":
             summary["status"], summary["stop_reason"] = "failed", "output_failure"
     if pending is not None:

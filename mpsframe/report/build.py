@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from mpsframe import references
+from mpsframe.atomic_files import os_error_reason
 from mpsframe.report import front
 from mpsframe.report.discharge_section import discharge_markdown, discharge_section
 from mpsframe.report.document import ReportDocument, ReportResult
@@ -17,7 +18,7 @@ from mpsframe.report.front_section import body_front_markdown, front_section
 from mpsframe.report.gauge_section import arrival_thresholds_markdown, clock_markdown, gauge_section
 from mpsframe.report.metrics import metrics_markdown
 from mpsframe.report.pressure_section import pressure_markdown, pressure_section
-from mpsframe.report.rundir import open_run_dir
+from mpsframe.report.rundir import ReportError, open_run_dir
 from mpsframe.report.snapshot_section import (centreline_section, estimate_l0, free_surface_section,
                                               speed_map_section)
 from mpsframe.report.velocity_section import velocity_markdown, velocity_section
@@ -31,7 +32,19 @@ def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
     ``overrides`` (``report.key=value``) change what is drawn and judged, not the run."""
     run = open_run_dir(run_dir, overrides)
     out = Path(out_dir) if out_dir is not None else run.path / "report"
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReportError(f"the report's folder {out} cannot be created ({os_error_reason(exc)}); give --out a "
+                          "folder you can write to.") from None
+    try:
+        return _write_report(run, out, log)
+    except OSError as exc:  # a full disk, a folder made read-only meanwhile
+        raise ReportError(f"writing the report into {out} failed ({os_error_reason(exc)}); the files written "
+                          "before it are left there.") from None
+
+
+def _write_report(run, out: Path, log: Callable[[str], None]) -> ReportResult:
     rep = ReportDocument(run, out, log)
     rep.log(("PARTIAL record (the report covers only the simulated part): " if run.status.partial
              else "Complete record: ") + run.status.note)

@@ -90,3 +90,27 @@ def test_metrics_until_limits_the_window_of_every_metric(run2d, tmp_path):
     assert outs["w5"]["P1"]["nrms"] != outs["all"]["P1"]["nrms"]
     assert outs["w5"]["P1"]["arrival_sim_s"] == outs["all"]["P1"]["arrival_sim_s"]  # P1 arrives before 5 s
     assert "t ≤ 5 s only" in outs["w5_md"] and "only (report.metrics_until_s)" not in outs["all_md"]
+
+
+def test_an_out_folder_that_cannot_be_made_is_named(run2d, tmp_path, capsys):
+    (tmp_path / "a_file").write_text("")
+    assert _run(["report", str(run2d), "--out", str(tmp_path / "a_file" / "report")]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert f"the report's folder {tmp_path / 'a_file' / 'report'} cannot be created" in err
+    assert "Not a directory" in err
+
+
+def test_a_full_disk_while_writing_is_one_paragraph(run2d, tmp_path, capsys, monkeypatch):
+    import errno
+
+    from matplotlib.figure import Figure
+
+    def full(self, path, *args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(Figure, "savefig", full)
+    assert _run(["report", str(run2d), "--out", str(tmp_path / "r"), "-q"]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert f"writing the report into {tmp_path / 'r'} failed" in err and "No space left on device" in err
