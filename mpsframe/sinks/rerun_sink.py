@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import platform
 import re
+import sys
 from pathlib import Path
 from typing import Any, ClassVar, Literal, Mapping, Sequence
 
@@ -54,8 +56,15 @@ _TYPE_COLORS = np.array([0x1E78E6FF, 0x969696FF, 0x505050FF, 0xFF00FFFF], np.uin
 
 
 def require_rerun() -> None:
-    if importlib.util.find_spec("rerun") is None:
-        raise SinkUnavailable(f"the 'rerun-sdk' package is not installed; {INSTALL_HINT}")
+    """SinkUnavailable, with what to install, where rerun-sdk is missing."""
+    if importlib.util.find_spec("rerun") is not None:
+        return
+    if sys.version_info < (3, 11):  # the record extra installs rerun-sdk only from 3.11 (pyproject.toml)
+        raise SinkUnavailable(
+            f"the 'rerun-sdk' package is not installed: the release mpsframe records with (0.41) needs Python "
+            f"3.11 or later, and this is Python {platform.python_version()}; record to MCAP here (the mcap "
+            "sink), or install the recording extra under Python 3.11 or later: pip install -e '.[record]'")
+    raise SinkUnavailable(f"the 'rerun-sdk' package is not installed; {INSTALL_HINT}")
 
 
 def entity_part(name: str) -> str:

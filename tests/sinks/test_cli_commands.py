@@ -129,3 +129,22 @@ def test_a_run_directory_names_its_segments_in_order(tmp_path):
                                                               "run.seg10.mcap"]
     assert recording_segments([tmp_path / "run.seg2.mcap", tmp_path / "run.mcap"]) == [
         tmp_path / "run.seg2.mcap", tmp_path / "run.mcap"]  # files as named
+
+
+def test_rerun_missing_under_python_3_10_says_which_python_it_needs(monkeypatch):
+    """The record extra installs rerun-sdk from Python 3.11 only (its 0.41 wheels are
+    cp311-abi3): under 3.10 the rerun sink says so, not just 'install the extra'."""
+    from types import SimpleNamespace
+
+    from mpsframe.sinks import rerun_sink
+    from mpsframe.sinks.base import SinkUnavailable
+
+    monkeypatch.setattr(rerun_sink.importlib.util, "find_spec", lambda name, *args: None)
+    monkeypatch.setattr(rerun_sink, "sys", SimpleNamespace(version_info=(3, 10, 13)))
+    monkeypatch.setattr(rerun_sink.platform, "python_version", lambda: "3.10.13")
+    with pytest.raises(SinkUnavailable, match=r"needs Python 3\.11 or later, and this is Python 3\.10\.13"):
+        rerun_sink.RerunSink.check_available()
+    monkeypatch.setattr(rerun_sink, "sys", SimpleNamespace(version_info=(3, 12, 1)))
+    with pytest.raises(SinkUnavailable) as missing:
+        rerun_sink.RerunSink.check_available()
+    assert "3.11" not in str(missing.value) and "pip install -e '.[record]'" in str(missing.value)
