@@ -54,8 +54,12 @@ def read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
     path = Path(path)
     text = read_text(path, "config file", lambda message: ConfigError(f"{message}."))
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        loader = yaml.SafeLoader(text)  # one parse for both the data and the lines (yaml.load's steps)
+        try:
+            node = loader.get_single_node()
+            data = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
         lines = _line_map(node) if node is not None else {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
