@@ -13,12 +13,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from mpsframe.config.report import ReportConfig
+from mpsframe.config.strict import Strict
 
 Vector = list[float]
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
 
 # -- geometry ------------------------------------------------------------------------------

@@ -7,15 +7,15 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
+
+from mpsframe.config.strict import Strict
 
 PlanPoint = Annotated[list[float], Field(min_length=2, max_length=2)]
 
 
-class SpeedMapConfig(BaseModel):
+class SpeedMapConfig(Strict):
     """Plan view of the speed of the topmost fluid particles (3D runs)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     time: float | None = Field(None, ge=0.0, description="snapshot time, s; None = last snapshot")
     region: list[PlanPoint] | None = Field(
@@ -36,11 +36,9 @@ class SpeedMapConfig(BaseModel):
         return v
 
 
-class ShallowWaterConfig(BaseModel):
+class ShallowWaterConfig(Strict):
     """The depth-averaged (de Saint-Venant) model of the run's scene, drawn beside its
     gauges (mpsframe/report/shallow_water.py)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     manning: float | None = Field(
         None, ge=0.0, le=0.1, description="Manning n, s m^-1/3; None = the run's manning friction n, else 0"
@@ -48,13 +46,11 @@ class ShallowWaterConfig(BaseModel):
     cell_m: float = Field(0.05, gt=0.0, description="cell width of the model's grid, m")
 
 
-class FrontConfig(BaseModel):
+class FrontConfig(Strict):
     """The surge front of a collapsing 2D column against a measured front, in Martin &
     Moyce's variables: Z = x/a (distance from the back wall over the column's width a)
     against T = n t sqrt(g/a), n^2 = height/a; optionally also the residual height at
     the back wall (mpsframe/report/front.py)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     reference: str = Field(
         min_length=1, description="measured front, 'dataset:front_name' (e.g. martin_moyce_1952:front_a2.25in_table)"
@@ -85,10 +81,8 @@ class FrontConfig(BaseModel):
         return self
 
 
-class ReportConfig(BaseModel):
+class ReportConfig(Strict):
     """Figures and gauge metrics of ``mpsframe report`` (see mpsframe/report/)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     profile_times: list[Annotated[float, Field(ge=0.0)]] | None = Field(
         None, description="snapshot times for free-surface (2D) / centre-line (3D) figures, s; None = 4 spread over the record"

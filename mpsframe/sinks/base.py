@@ -44,9 +44,10 @@ from types import MappingProxyType
 from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from mpsframe.atomic_files import write_text_atomic
+from mpsframe.config.strict import Strict
 
 FIELD_NAMES = ("x", "v", "p", "n", "type", "surface", "gauges", "gauge_velocity", "gauge_surface_velocity",
                "discharges", "pressures", "inflows")
@@ -125,11 +126,9 @@ class RunInfo:
         return [p for p in paths if p.is_file()]
 
 
-class Schedule(BaseModel):
+class Schedule(Strict):
     """When a sink is due: every ``every_s`` of simulated time, every ``every_steps``
     steps, or every ``every_wall_s`` of wall-clock time (the first that applies)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
 
     every_s: float | None = Field(None, gt=0, description="simulated-time interval, s")
     every_steps: int | None = Field(None, gt=0, description="step interval")

@@ -12,15 +12,13 @@ from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, NamedTuple
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
+from mpsframe.config.strict import Strict
 from mpsframe.core.kernels import PLUGIN
 
 
-class StageParams(BaseModel):
-    """Base of every stage's parameters: unknown keys are errors."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # no inf or nan anywhere in a config
+class StageParams(Strict):
+    """Base of every stage's parameters: unknown keys are errors, and inf or nan too."""
 
 
 @dataclass(frozen=True)
