@@ -123,9 +123,10 @@ def _check_lattice_fits(cfg: Config, lines: LineMap, source: str) -> None:
     if have is None:
         return
     l0 = cfg.numerics.l0
+    state = fluid_state_mib(cfg.scene, l0)
     need, what = fluid_minimum_mib(cfg), "whose state, neighbour lists and pressure equation take at least"
-    if fluid_state_mib(cfg.scene, l0) > have:  # the plainer number, where it is enough
-        need, what = fluid_state_mib(cfg.scene, l0), "whose positions, velocities and pressures alone take about"
+    if state > have:  # the plainer number, where it is enough
+        need, what = state, "whose positions, velocities and pressures alone take about"
     if need > have:
         raise ConfigError(
             f"invalid config: {format_location(('numerics', 'l0'), lines, source)}: l0 = {l0:g} m fills the "
