@@ -46,8 +46,9 @@ import array
 from typing import Any, Literal, Mapping, Sequence
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from mpsframe.config.strict import Strict
 from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, VELOCITY_LAYER_FIELDS, RunInfo, SinkParams
 
 POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
@@ -86,20 +87,18 @@ MSGDEFS: Mapping[str, str] = {
 
 
 # -- parameters shared by the ros2 and mcap sinks ------------------------------------
-class QosParams(BaseModel):
+class QosParams(Strict):
     """QoS of one topic: KEEP_LAST with ``depth``, VOLATILE durability."""
 
-    model_config = ConfigDict(extra="forbid")
     reliability: Literal["reliable", "best_effort"] = "reliable"
     depth: int = Field(10, ge=1, description="KEEP_LAST history depth, messages")
 
 
-class TopicQos(BaseModel):
+class TopicQos(Strict):
     """Per-topic QoS.  A RELIABLE publisher also serves best-effort subscribers
     (RViz/Foxglove "sensor data"), the reverse is not true; clouds keep only 2 so a
     slow subscriber cannot make the publisher buffer many 10 MB samples."""
 
-    model_config = ConfigDict(extra="forbid")
     particles: QosParams = QosParams(depth=2)
     gauges: QosParams = QosParams(depth=10)
     gauge_velocity: QosParams = QosParams(depth=10)
