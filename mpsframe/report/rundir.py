@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
-import yaml
 from pydantic import ValidationError
 
-from mpsframe.config import ConfigError, apply_overrides
+from mpsframe.config import ConfigError, apply_overrides, read_yaml
+from mpsframe.config.loader import LineMap, explain_validation_error, mark_overridden
 from mpsframe.config.report import ReportConfig
 from mpsframe.processes import is_mpsframe_process
 from mpsframe.sinks.discharge_csv import discharge_columns
@@ -136,14 +136,18 @@ def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
             f"'{p}' is not a run directory: it has no config.resolved.yaml. A run directory is "
             "the folder `mpsframe run` writes, holding config.resolved.yaml, gauges.csv, "
             "snapshots/ and summary.json.")
-    config = _read_yaml(cfg_path)
+    config, lines = _read_yaml(cfg_path)
     scene = config.get("scene") or {}
-    report_section = _override_report(dict(config.get("report") or {}), list(overrides))
+    overrides = list(overrides)
+    report_section = _override_report(dict(config.get("report") or {}), overrides)
     try:
         report = ReportConfig.model_validate(report_section)
     except ValidationError as exc:
-        msg = "; ".join(f"report.{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
-        raise ReportError(f"The report section of {cfg_path} is invalid: {msg}.") from None
+        # named as a scene file's keys are: its line in the file, or the --set that gave it
+        explained = explain_validation_error(exc, mark_overridden(lines, overrides), cfg_path.name, ("report",),
+                                             ReportConfig)
+        reasons = explained.removeprefix("invalid config: ")
+        raise ReportError(f"The report section of {cfg_path} is invalid: {reasons}") from None
     notes: list[str] = []
     gauge_t, gauge_h = _read_gauges(p / "gauges.csv", notes)
     snaps = _read_snapshot_index(p / "snapshots", notes)
@@ -233,14 +237,12 @@ def _override_report(section: dict[str, Any], overrides: list[str]) -> dict[str,
         raise ReportError(str(exc)) from None
 
 
-def _read_yaml(path: Path) -> dict[str, Any]:
+def _read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
+    """The run's resolved config and the line of each key in it."""
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise ReportError(f"{path} cannot be read as YAML ({exc}).") from None
-    if not isinstance(data, dict):
-        raise ReportError(f"{path} does not hold a config mapping.")
-    return data
+        return read_yaml(path)
+    except ConfigError as exc:
+        raise ReportError(str(exc)) from None
 
 
 def _read_gauges(path: Path, notes: list[str]) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:

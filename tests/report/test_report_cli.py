@@ -42,6 +42,25 @@ def test_invalid_report_section(run2d, capsys):
     assert "report.profile_time" in err
 
 
+def test_a_report_key_is_named_as_a_scene_file_key_is(run2d, capsys):
+    """A misspelled key gets the closest valid one, and each refused key names where it
+    came from: the --set that gave it, or its line in config.resolved.yaml."""
+    assert _run(["report", str(run2d), "--set", "report.arrival_tolerence_s=0.2"]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert "report.arrival_tolerence_s (from --set 'report.arrival_tolerence_s=0.2'): unknown key" in err
+    assert "did you mean 'arrival_tolerance_s'?" in err
+    cfg = yaml.safe_load((run2d / "config.resolved.yaml").read_text())
+    cfg.setdefault("report", {})["arrival_tolerance_s"] = -1
+    text = yaml.safe_dump(cfg)
+    (run2d / "config.resolved.yaml").write_text(text)
+    line = text.splitlines().index("  arrival_tolerance_s: -1") + 1
+    assert _run(["report", str(run2d)]) == 2
+    err = capsys.readouterr().err
+    _one_paragraph(err)
+    assert f"report.arrival_tolerance_s (config.resolved.yaml, line {line}): Input should be greater than" in err
+
+
 def test_stopped_run_succeeds_and_says_partial(run2d_stopped, tmp_path, capsys):
     assert _run(["report", str(run2d_stopped), "--out", str(tmp_path / "r")]) == 0
     assert "PARTIAL" in capsys.readouterr().out
