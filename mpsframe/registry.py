@@ -49,7 +49,6 @@ class Registry(Generic[T]):
         self._check = check
         self._entries: dict[str, Entry[T]] = {}
         self._loaded = False
-        self._current_origin = "built-in"
 
     # -- registration -------------------------------------------------------------
     def register(self, impl: T, origin: str | None = None) -> T:
@@ -64,12 +63,15 @@ class Registry(Generic[T]):
             raise RegistryError(f"{self.kind} '{name}': its Params must set extra='forbid'")
         if self._check is not None:
             self._check(impl)
-        origin = origin or (_origin_stack[-1] if _origin_stack else self._current_origin)
+        origin = origin or (_origin_stack[-1] if _origin_stack else "built-in")
+        if origin != "built-in":
+            # the built-ins load lazily: without them here a plugin could take a built-in's
+            # name, and the built-in's own import would then be blamed for the clash
+            self._load_builtins_and_entry_points()
         old = self._entries.get(name)
         if old is not None and old.impl is not impl:
-            raise RegistryError(
-                f"{self.kind} '{name}' from {origin} clashes with the one from {old.origin}; pick another name"
-            )
+            theirs = "the built-in one" if old.origin == "built-in" else f"the one from {old.origin}"
+            raise RegistryError(f"{self.kind} '{name}' from {origin} clashes with {theirs}; pick another name")
         self._entries[name] = Entry(name, impl, origin)
         return impl
 
@@ -77,9 +79,11 @@ class Registry(Generic[T]):
         if self._loaded:
             return
         self._loaded = True  # before the imports: a module being imported may look names up
+        # what registers while these load comes from them, even when a plugin file's
+        # registration is what made them load (its name is on the stack below)
+        _origin_stack.append("built-in")
         try:
             for mod in self._builtin_modules:
-                self._current_origin = "built-in"
                 try:
                     importlib.import_module(mod)
                 except Exception as exc:  # a dependency too old or too new for this code, say
@@ -89,7 +93,7 @@ class Registry(Generic[T]):
                         "pyproject.toml asks for; reinstall mpsframe (pip install -e .) in a fresh environment"
                     ) from exc
             for ep in importlib.metadata.entry_points(group=self.group):
-                self._current_origin = f"entry point {ep.value}"
+                _origin_stack[-1] = f"entry point {ep.value}"
                 try:
                     obj = ep.load()
                 except Exception as exc:  # a broken third-party plugin must not hide the others
@@ -102,7 +106,7 @@ class Registry(Generic[T]):
             self._loaded = False
             raise
         finally:
-            self._current_origin = "built-in"
+            _origin_stack.pop()
 
     # -- lookup ---------------------------------------------------------------------
     def get(self, name: str) -> T:

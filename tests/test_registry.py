@@ -1,4 +1,5 @@
-"""The registry when a built-in module cannot be imported (a dependency that does not fit)."""
+"""The registry when a built-in module cannot be imported (a dependency that does not fit),
+and when a plugin takes a built-in's name."""
 from __future__ import annotations
 
 import sys
@@ -56,6 +57,24 @@ def test_a_registry_whose_modules_import_lists_them(modules, monkeypatch):
     assert things.origin_of("good") == "built-in"
 
 
+def test_a_plugin_taking_a_built_in_name_is_blamed_before_the_built_ins_load(modules, monkeypatch):
+    """The built-ins load at the first lookup; a plugin registering before it took the
+    name, and the built-in's own import was then refused as a broken installation."""
+    things = _registry(monkeypatch, ("reg_good_module",))
+
+    class Impostor:
+        name = "good"
+
+        class Params(BaseModel):
+            model_config = ConfigDict(extra="forbid")
+
+    with pytest.raises(RegistryError) as caught:
+        things.register(Impostor, origin="plugin file impostor.py")
+    assert str(caught.value) == ("thing 'good' from plugin file impostor.py clashes with the built-in one; "
+                                 "pick another name")
+    assert things.origin_of("good") == "built-in" and things.get("good") is not Impostor
+
+
 def test_a_params_model_that_allows_unknown_keys_is_refused(monkeypatch):
     things = _registry(monkeypatch, ())
 
@@ -80,3 +99,24 @@ def test_the_cli_names_a_dependency_that_fails_to_import(tmp_path, tiny_scene, m
     msg = mps.assert_one_paragraph_error(r.stderr)
     assert "built-in solver module mpsframe.stages.solver.amg failed to import: AttributeError" in msg
     assert "np.deprecate" in msg and "reinstall" in msg
+
+
+def test_the_cli_blames_a_plugin_file_that_takes_a_built_in_name(tmp_path, tiny_scene, mps):
+    """In a fresh process, where no built-in stage has loaded yet: one paragraph naming
+    the plugins entry and the name, exit 2; before, the built-in kernel's module was said
+    to have failed to import and the user was told to reinstall mpsframe."""
+    (tmp_path / "takes_koshizuka.py").write_text(textwrap.dedent("""
+        from mpsframe.stages.base import Stage
+        from mpsframe.stages.registry import register
+
+        @register
+        class Koshizuka(Stage):
+            kind = "kernel"
+            name = "koshizuka"
+    """))
+    r = mps.run_cli("check", tiny_scene, "--set", f"plugins=[{tmp_path / 'takes_koshizuka.py'}]")
+    assert r.returncode == 2, r.stderr
+    msg = mps.assert_one_paragraph_error(r.stderr)
+    assert "plugins.0" in msg
+    assert "kernel 'koshizuka' from plugin file takes_koshizuka.py clashes with the built-in one" in msg
+    assert "reinstall" not in msg
