@@ -22,7 +22,7 @@ from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB,
 from mpsframe.assembly.outputs import implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
-from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice, top_layer
+from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
@@ -53,24 +53,19 @@ def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
     one line per box off by more than ``tolerance``, or one line saying none is."""
     out = []
     for k, block in enumerate(scene.fluid):
-        layers = block_layers(block.min, block.max, l0)
+        layers, filled = block_layers(block.min, block.max, l0), layers_held(block, l0)
         stated = [b - a for a, b in zip(block.min, block.max)]
-        held = [n * l0 for n in layers]
+        held = [n * l0 for n in filled]
         dims = " x ".join(f"{v:g}" for v in stated)
-        centre, part = top_layer(block.max[-1], l0)
-        if block.fill == "volume" and part > 0:
-            # the layer the top cuts is filled at `part` of its sites; the layers below it are whole
-            below = block_layers(block.min[-1:], [centre - 0.5 * l0], l0)[0]
-            held[-1] = (below + part) * l0
-            ratio = float(np.prod(held) / np.prod(stated))
-            got = " x ".join(f"{v:.4g}" for v in held)
+        ratio = float(np.prod(held) / np.prod(stated))
+        got = " x ".join(f"{v:.4g}" for v in held)
+        _, part = top_layer(block.max[-1], l0)
+        if filled[-1] != layers[-1]:  # fill: volume; the layer the top cuts is filled at `part` of its sites
+            below = int(filled[-1])  # the whole layers under it
             out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers[:-1] + [below]))} layers of "
                        f"l0 and its top layer at {100 * part:.0f} % of its sites (fill: volume) = {got} m: "
                        f"{100 * (ratio - 1):+.1f} % of its volume")
-            continue
-        ratio = float(np.prod(held) / np.prod(stated))
-        if abs(ratio - 1.0) > tolerance:
-            got = " x ".join(f"{v:.4g}" for v in held)
+        elif abs(ratio - 1.0) > tolerance:
             hint = " (fill: volume fills the top layer in part)" if part > 0 else ""
             out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers))} layers of l0 = {got} m: "
                        f"{100 * (ratio - 1):+.1f} % of its volume (each extent is rounded to whole layers){hint}")

@@ -26,13 +26,10 @@ COMPILE_HELPER_MIB = 520
 
 def fluid_lattice_count(scene, l0: float) -> float:
     """About how many fluid particles the lattice puts in ``scene``'s fluid blocks at
-    spacing ``l0`` (m): their volume inside the domain over l0^D, before any is built (a
-    block's part inside a solid is counted too, and an inflow's water is not)."""
-    lo, hi = np.asarray(scene.domain.min, float), np.asarray(scene.domain.max, float)
-    volume = 0.0
-    for block in scene.fluid:
-        extent = np.minimum(np.asarray(block.max, float), hi) - np.maximum(np.asarray(block.min, float), lo)
-        volume += float(np.prod(np.clip(extent, 0.0, None)))
+    spacing ``l0`` (m): their volume over l0^D, before any is built (a block's part inside
+    a solid is counted too, and an inflow's water is not; a block lies inside the domain,
+    config/models.py)."""
+    volume = sum(float(np.prod(np.subtract(block.max, block.min))) for block in scene.fluid)
     return volume / l0 ** scene.dimension
 
 

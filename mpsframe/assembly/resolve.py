@@ -19,6 +19,7 @@ from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
 from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
+from mpsframe.geometry.lattice import layers_held
 from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
@@ -136,6 +137,23 @@ def _check_lattice_fits(cfg: Config, lines: LineMap, source: str) -> None:
         )
 
 
+def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where no fluid box holds a lattice site at l0 and no inflow feeds the
+    scene (a depth typed in mm for m, or an l0 larger than the water): the run would step
+    its walls alone."""
+    l0, fluid = cfg.numerics.l0, cfg.scene.fluid
+    if cfg.scene.inflows or not fluid or any(min(layers_held(b, l0)) > 0 for b in fluid):
+        return
+    boxes = "; ".join(f"fluid[{k}] is {' x '.join(f'{hi - lo:g}' for lo, hi in zip(b.min, b.max))} m"
+                      for k, b in enumerate(fluid))
+    raise ConfigError(
+        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: no fluid box holds a particle at "
+        f"l0 = {l0:g} m ({boxes}), so the run would have no water. The lattice puts a particle at each centre "
+        "(k + 1/2) l0 inside a box: give each box at least l0 in every extent (the coordinates are in m), or a "
+        "smaller numerics.l0."
+    )
+
+
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
     scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
@@ -184,6 +202,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
                 f"the {kind} stage '{stage.name}' {problem}."
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
+    _check_the_lattice_holds_fluid(cfg, lines, source)
     _check_lattice_fits(cfg, lines, source)  # first: the inflows' check builds their lattice
     _check_inflows_fit(cfg, lines, source)
     if cfg.numerics.laplacian != "standard" and stages["solver"].requires_symmetric:

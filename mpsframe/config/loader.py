@@ -12,7 +12,7 @@ from pydantic import BaseModel, ValidationError
 from mpsframe.config.files import read_text
 from mpsframe.config.hydrograph_file import HydrographFileError, read_hydrograph
 from mpsframe.config.key_names import did_you_mean, keys_at, without_tags
-from mpsframe.config.models import Config
+from mpsframe.config.models import NAME_PATTERN, Config
 
 
 class ConfigError(ValueError):
@@ -210,6 +210,9 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
                 "unknown key (check its spelling; `mpsframe schema` lists the valid keys)"
         elif e["type"] == "missing":
             msg = "required key is missing"
+        elif e["type"] == "string_pattern_mismatch" and e.get("ctx", {}).get("pattern") == NAME_PATTERN:
+            msg = (f"{e['input']!r} may hold only letters, digits, '_', '-' and '.' (names head CSV columns, "
+                   "label ROS 2 arrays and name run directories)")
         elif msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
         parts.append(f"{format_location(loc, lines, source)}: {msg}")

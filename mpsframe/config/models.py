@@ -16,6 +16,11 @@ from mpsframe.config.report import ReportConfig
 from mpsframe.config.strict import Strict
 
 Vector = list[float]
+# a gauge's, section's, probe's or inflow's name heads a CSV column and labels a ROS 2
+# array, both comma-separated, and names an entity path in rerun: no commas, spaces or slashes
+NAME_PATTERN = r"^[A-Za-z0-9_.-]+$"
+SiteName = Annotated[str, Field(min_length=1, pattern=NAME_PATTERN,
+                                description="letters, digits, '_', '-' and '.' (a CSV column and a ROS 2 label)")]
 
 
 # -- geometry ------------------------------------------------------------------------------
@@ -133,7 +138,7 @@ class Inflow(Strict):
     piston that feeds the scene one lattice layer at a time (mpsframe/assembly/inflows.py).
     """
 
-    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")
+    name: SiteName
     direction: Literal["+x", "-x", "+y", "-y"] = Field(description="the way the water enters: along +x, -x (or +y, -y in 3D)")
     at: float = Field(description="coordinate of the face along the direction's axis, m")
     min: Vector = Field(description="lower corner of the face across the flow, m (the other axes in order)")
@@ -242,7 +247,7 @@ class FluidBox(MinMax):
 class Gauge(Strict):
     """Water-depth (and velocity) gauge at a plan position (m): [x] in 2D, [x, y] in 3D."""
 
-    name: str = Field(min_length=1)
+    name: SiteName
     position: Vector
     reference: str | None = Field(None, description="measured series, 'dataset:series'")
     velocity_reference: str | None = Field(
@@ -254,7 +259,7 @@ class Probe(Strict):
     """Pressure probe at a point (m): [x, y] in 2D, [x, y, z] in 3D; a wall's pressure
     sensor stands on the wall's face (mpsframe/core/probes.py)."""
 
-    name: str = Field(min_length=1)
+    name: SiteName
     position: Vector
     reference: str | None = Field(None, description="measured pressure series, 'dataset:series' (mpsframe report)")
 
@@ -265,7 +270,7 @@ class Section(Strict):
     ([x, y] each).  Positive flow is along +x in 2D, and in 3D to the right of
     start -> end seen from above (start [5, -1], end [5, 1]: along +x)."""
 
-    name: str = Field(min_length=1)
+    name: SiteName
     position: Vector | None = Field(None, description="2D: [x] of the vertical line, m")
     start: Vector | None = Field(None, description="3D: plan [x, y] where the section starts, m")
     end: Vector | None = Field(None, description="3D: plan [x, y] where it ends, m")
@@ -280,7 +285,7 @@ class Domain(MinMax):
 
 
 class Scene(Strict):
-    name: str = Field("scene", min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field("scene", min_length=1, pattern=NAME_PATTERN)
     dimension: Literal[2, 3]
     domain: Domain
     fluid: list[FluidBox] = Field(default_factory=list, description="fluid at the start; may be empty when inflows bring it")
@@ -305,6 +310,11 @@ class Scene(Strict):
             need(f.min, f"fluid[{k}].min")
             need(f.max, f"fluid[{k}].max")
             need(f.velocity, f"fluid[{k}].velocity")
+            # the lattice fills the domain only: the water beyond it would be dropped unsaid
+            for c, (lo, hi, a, b) in enumerate(zip(self.domain.min, self.domain.max, f.min, f.max)):
+                if a < lo or b > hi:
+                    raise ValueError(f"fluid[{k}] [{a}, {b}] along {'xyz'[c]} leaves the domain [{lo}, {hi}]; the "
+                                     "particles are filled inside the domain only, so its water there would be lost")
         for k, s in enumerate(self.solids):
             _check_solid_dimension(s, d, f"solids[{k}]")
         for k, gate in enumerate(self.gates):

@@ -82,6 +82,18 @@ def top_layer(hi: float, l0: float) -> tuple[float, float]:
     return float((k + 0.5) * l0), (0.0 if part >= 1.0 - TIE else float(part))
 
 
+def layers_held(block, l0: float) -> list[float]:
+    """How many layers of spacing ``l0`` (m) a fluid box fills along each axis, as
+    :func:`build_particles` fills it before any solid is taken out: whole layers, and with
+    ``fill: volume`` the layer its top cuts as the part of it below the top (7.5 for
+    Case A's 0.15 m pool at l0 = 0.02 m).  Their product times l0^D is the volume held."""
+    held = [float(n) for n in block_layers(block.min, block.max, l0)]
+    centre, part = top_layer(block.max[-1], l0)
+    if block.fill == "volume" and part > 0 and centre >= block.min[-1] - TIE * l0:
+        held[-1] = block_layers(block.min[-1:], [centre - 0.5 * l0], l0)[0] + part
+    return held
+
+
 # the offset of one row of an evenly filled layer from the next (3D): the golden ratio's
 # fraction, so that the filled sites of neighbouring rows do not line up
 _ROW_OFFSET = 0.6180339887498949

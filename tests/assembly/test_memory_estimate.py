@@ -212,17 +212,6 @@ def test_the_fluid_count_before_the_build_is_the_lattices(config, overrides):
     assert fluid_state_mib(scene, l0) * built / fluid_lattice_count(scene, l0) <= held
 
 
-def test_a_fluid_block_counts_only_inside_the_domain():
-    from mpsframe.config.models import Scene
-
-    scene = Scene.model_validate({
-        "name": "overhang", "dimension": 2, "domain": {"min": [0.0, 0.0], "max": [1.0, 1.0]},
-        "fluid": [{"min": [-1.0, 0.0], "max": [0.5, 0.5]}, {"min": [2.0, 0.0], "max": [3.0, 0.5]}],
-        "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [1.0, 1.0]}],
-    })
-    assert fluid_lattice_count(scene, 0.05) == pytest.approx(0.25 / 0.05**2)
-
-
 @pytest.mark.parametrize("config, overrides", [
     ("collapse2d.yaml", []),
     ("cadam2d.yaml", ["numerics.l0=0.05"]),

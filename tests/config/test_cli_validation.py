@@ -57,6 +57,14 @@ BAD_VALUES = [
      "outputs.0.inflows (bad.yaml, line", True),
     ("probe_outside", {"scene": {"probes": [{"name": "p", "position": [2.0, 0.1]}]}},
      "probe 'p' at [2.0, 0.1] lies outside the domain", True),
+    ("fluid_beyond_the_domain", {"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.8, 0.5]}]}},
+     "fluid[0] [0.0, 0.8] along x leaves the domain [0.0, 0.5]", True),
+    # 0.5 m typed as 0.005 m: no lattice layer at l0 = 0.05 m, a run of walls alone before
+    ("fluid_thinner_than_l0", {"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.005]}]}},
+     "scene.fluid (bad.yaml, line", True),
+    # a comma split the gauges.csv header and the ROS 2 label into one column too many
+    ("gauge_name_with_a_comma", {"scene": {"gauges": [{"name": "P1,P2", "position": [0.2]}]}},
+     "scene.gauges.0.name (bad.yaml, line", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},

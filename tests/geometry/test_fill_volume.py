@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mpsframe.config.models import Scene
-from mpsframe.geometry.lattice import FLUID, build_particles, evenly_filled, top_layer
+from mpsframe.geometry.lattice import FLUID, build_particles, evenly_filled, layers_held, top_layer
 
 L0 = 0.02
 
@@ -75,3 +75,18 @@ def test_fill_layers_is_unchanged_and_a_whole_depth_needs_no_part():
     assert np.array_equal(_fluid(2, 0.14, "layers"), _fluid(2, 0.14, "volume"))
     assert len(_fluid(2, 0.15, "layers")) == 20 * 7
     assert len(_fluid(2, 0.15, "volume")) == 20 * 7 + 10
+
+
+@pytest.mark.parametrize("bottom, top, fill", [(0.0, 0.15, "volume"), (0.0, 0.15, "layers"), (0.0, 0.004, "volume"),
+                                               (0.0, 0.004, "layers"), (0.013, 0.018, "volume"), (0.02, 0.135, "volume")])
+def test_the_layers_a_box_holds_count_the_particles_it_is_filled_with(bottom, top, fill):
+    """layers_held, which `check` and the no-fluid refusal read before any particle is
+    built, against the built fluid: 20 sites a row times the layers held (a cut top layer
+    at its part).  A box between the cut layer's centre and its top (0.013-0.018 m at
+    l0 = 0.02 m: the centre at 0.01 m is below it) holds nothing."""
+    sc = Scene.model_validate({"dimension": 2, "domain": {"min": [-0.1, -0.1], "max": [0.5, 1.0]},
+                               "fluid": [{"min": [0.0, bottom], "max": [0.4, top], "fill": fill}]})
+    held = layers_held(sc.fluid[0], L0)
+    ps = build_particles(sc, L0, 2, 0)
+    assert held[0] == 20
+    assert int(np.count_nonzero(ps.type == FLUID)) == pytest.approx(held[0] * held[1], abs=0.5)
