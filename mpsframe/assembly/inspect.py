@@ -19,7 +19,7 @@ from pydantic_core import PydanticUndefined
 from mpsframe.assembly import compile_ahead, rundir
 from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib,
                                       helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning)
-from mpsframe.assembly.outputs import implied_sinks
+from mpsframe.assembly.implied_sinks import implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer

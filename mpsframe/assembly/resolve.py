@@ -8,12 +8,14 @@ Errors carry the YAML path and line of the offending key.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 import yaml
 from pydantic import ValidationError
 
+from mpsframe.assembly import rundir
+from mpsframe.assembly.implied_sinks import implied_sinks
 from mpsframe.assembly.memory import fluid_lattice_count, fluid_minimum_mib, fluid_state_mib, memory_for_this_run_mib
 from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
@@ -154,6 +156,38 @@ def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> 
     )
 
 
+# the sites a scene declares -> the series the run writes of them on its own
+_IMPLIED_FOR = {"gauges_csv": "scene.gauges", "discharge_csv": "scene.sections", "pressures_csv": "scene.probes",
+                "inflow_csv": "scene.inflows"}
+
+
+def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
+    """ConfigError where an output's file or folder lies outside the run directory, or
+    where two outputs (one the run adds on its own included), or an output and the run's
+    own files, would write the same file or one inside the other's folder: the second to
+    open truncated the first, and both wrote rows into one CSV."""
+    claimed: list[tuple[tuple[str, ...], str]] = [
+        ((name,), "the run itself") for name in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE)]
+    for sink in implied_sinks(cfg, sinks):
+        claimed += [(PurePosixPath(path).parts, f"the {sink.name} output the run adds for {_IMPLIED_FOR[sink.name]}")
+                    for path in sink.run_dir_paths().values()]
+    for k, sink in enumerate(sinks):
+        for key, path in sink.run_dir_paths().items():
+            where = format_location(("outputs", k, key), lines, source)
+            given = PurePosixPath(path)
+            if given.is_absolute() or ".." in given.parts or not given.parts:
+                raise ConfigError(f"invalid config: {where}: '{path}' is not inside the run directory; give a name "
+                                  "relative to it (every output writes into the run's own folder).")
+            parts = tuple(p for p in given.parts if p != ".")
+            for other, whose in claimed:
+                n = min(len(parts), len(other))
+                if parts[:n] == other[:n]:
+                    raise ConfigError(
+                        f"invalid config: {where}: the output '{sink.name}' would write '{path}', where "
+                        f"{whose} writes '{'/'.join(other)}'; give it a {key} of its own.")
+            claimed.append((parts, f"outputs.{k} ('{sink.name}')"))
+
+
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
     scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
@@ -202,6 +236,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
                 f"the {kind} stage '{stage.name}' {problem}."
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
+    _check_outputs_write_apart(cfg, sinks, lines, source)
     _check_the_lattice_holds_fluid(cfg, lines, source)
     _check_lattice_fits(cfg, lines, source)  # first: the inflows' check builds their lattice
     _check_inflows_fit(cfg, lines, source)

@@ -161,6 +161,9 @@ class Sink(ABC):
     queue_size: ClassVar[int] = 8
     #: "block" (never lose a frame; the solver waits) or "drop_oldest"
     drop_policy: ClassVar[str] = "block"
+    #: the keys of ``Params`` that name a file or folder the sink writes, relative to the
+    #: run directory (the run refuses two outputs that would write the same one)
+    path_keys: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, params: SinkParams):
         self.params = params
@@ -192,6 +195,10 @@ class Sink(ABC):
     def describe_outputs(self) -> list[str]:
         """Paths or endpoints this sink wrote to, for the end-of-run message."""
         return []
+
+    def run_dir_paths(self) -> dict[str, str]:
+        """{key of ``Params``: the file or folder it names, relative to the run directory}."""
+        return {key: getattr(self.params, key) for key in self.path_keys}
 
     def notes(self) -> list[str]:
         """What the sink did to files it found, for the summary and the end-of-run message

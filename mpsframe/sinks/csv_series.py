@@ -5,7 +5,7 @@ after cutting the rows later than its saved state (``open_csv_series``)."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, ClassVar, Mapping
 
 from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkParams, open_csv_series
 
@@ -14,6 +14,8 @@ class CsvSeriesSink(Sink):
     """Subclasses give ``columns(run)`` (after ``t_s``) and ``values(frame)`` (floats,
     nan for an empty cell); ``params.file`` and ``params.digits`` name the file and
     the significant digits."""
+
+    path_keys: ClassVar[tuple[str, ...]] = ("file",)
 
     def __init__(self, params: SinkParams):
         super().__init__(params)

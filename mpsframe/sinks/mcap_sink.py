@@ -100,6 +100,7 @@ class McapSink(Sink):
     name: ClassVar[str] = "mcap"
     Params: ClassVar[type] = McapParams
     wants: ClassVar[frozenset[str]] = frozenset({"x", "v", "p", "type", "gauges"})
+    path_keys: ClassVar[tuple[str, ...]] = ("filename",)
 
     def __init__(self, params: McapParams):
         super().__init__(params)

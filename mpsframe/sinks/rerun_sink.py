@@ -238,6 +238,7 @@ class RerunSink(Sink):
     name: ClassVar[str] = "rerun"
     Params: ClassVar[type] = RerunParams
     wants: ClassVar[frozenset[str]] = frozenset({"x", "v", "p", "type", "gauges"})
+    path_keys: ClassVar[tuple[str, ...]] = ("filename",)
 
     def __init__(self, params: RerunParams):
         super().__init__(params)

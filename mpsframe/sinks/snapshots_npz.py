@@ -38,6 +38,7 @@ class SnapshotsNpz(Sink):
     name: ClassVar[str] = "snapshots_npz"
     Params: ClassVar[type] = SnapshotsNpzParams
     wants: ClassVar[frozenset[str]] = frozenset(KEYS)
+    path_keys: ClassVar[tuple[str, ...]] = ("directory",)
 
     def __init__(self, params: SnapshotsNpzParams):
         super().__init__(params)

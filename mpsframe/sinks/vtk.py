@@ -72,6 +72,7 @@ class VtkSink(Sink):
     name: ClassVar[str] = "vtk"
     Params: ClassVar[type] = VtkParams
     wants: ClassVar[frozenset[str]] = frozenset({"x", "v", "p", "type"})
+    path_keys: ClassVar[tuple[str, ...]] = ("directory",)
 
     def __init__(self, params: VtkParams):
         super().__init__(params)

@@ -65,6 +65,18 @@ BAD_VALUES = [
     # a comma split the gauges.csv header and the ROS 2 label into one column too many
     ("gauge_name_with_a_comma", {"scene": {"gauges": [{"name": "P1,P2", "position": [0.2]}]}},
      "scene.gauges.0.name (bad.yaml, line", True),
+    # two outputs on one file: the second to open truncated the first, and both wrote rows into it
+    ("two_outputs_one_file", {"outputs": [{"type": "gauges_csv"}, {"type": "gauges_csv", "every_s": 0.01}]},
+     "outputs.1.file (bad.yaml, line", True),
+    ("output_over_the_summary", {"outputs": [{"type": "gauges_csv", "file": "summary.json"}]},
+     "where the run itself writes 'summary.json'", True),
+    ("output_over_an_added_one", {"outputs": [{"type": "snapshots_npz", "directory": "gauges.csv"}]},
+     "where the gauges_csv output the run adds for scene.gauges writes 'gauges.csv'", True),
+    ("output_inside_another", {"outputs": [{"type": "snapshots_npz", "directory": "out"},
+                                           {"type": "gauges_csv", "file": "out/gauges.csv"}]},
+     "where outputs.0 ('snapshots_npz') writes 'out'", True),
+    ("output_beyond_the_run_dir", {"outputs": [{"type": "gauges_csv", "file": "../gauges.csv"}]},
+     "'../gauges.csv' is not inside the run directory", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},
