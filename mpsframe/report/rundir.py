@@ -2,7 +2,8 @@
 
 Layout: ``config.resolved.yaml``, ``gauges.csv`` (``t_s,<gauge>...``, depth in m),
 ``snapshots/index.csv`` (``step,t_s,file``) + ``snapshots/*.npz`` (t, step, x, v, p, type,
-surface), ``summary.json`` (status, t_reached, end_time...).  Everything except the config
+surface), ``summary.json`` (status, t_reached, end_time...); the gauge series and the
+snapshots are read from the file and folder the run's outputs name, where they name others.  Everything except the config
 may be missing or cut short (a run that was stopped or killed); the record is then partial.
 """
 from __future__ import annotations
@@ -149,8 +150,8 @@ def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
         reasons = explained.removeprefix("invalid config: ")
         raise ReportError(f"The report section of {cfg_path} is invalid: {reasons}") from None
     notes: list[str] = []
-    gauge_t, gauge_h = _read_gauges(p / "gauges.csv", notes)
-    snaps = _read_snapshot_index(p / "snapshots", notes)
+    gauge_t, gauge_h = _read_gauges(p, config, notes)
+    snaps = _read_snapshots(p, config, notes)
     dim = scene.get("dimension")
     if dim not in (2, 3):
         dim = _infer_dimension(snaps)
@@ -245,12 +246,20 @@ def _read_yaml(path: Path) -> tuple[dict[str, Any], LineMap]:
         raise ReportError(str(exc)) from None
 
 
-def _read_gauges(path: Path, notes: list[str]) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
-    """gauges.csv -> (t, {name: h}); a cut-off last line (killed run) is skipped."""
-    if not path.is_file():
-        notes.append("no gauges.csv: gauge figures and metrics skipped.")
+def _read_gauges(path: Path, config: dict[str, Any], notes: list[str]) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
+    """The depths (t, {gauge: h}) of the run's ``gauges_csv`` output (gauges.csv, which a
+    scene with gauges writes on its own, unless ``outputs`` names another file); of several,
+    the one with the most samples.  A cut-off last line (killed run) is skipped."""
+    found = [(name, t, cols) for _, name, t, cols in
+             _series_outputs(path, config, "gauges_csv", "gauges.csv", "gauge", notes,
+                             implied=bool(_scene_names(config, "gauges")))]
+    if not found:
+        notes.append("no gauge series: gauge figures and metrics skipped.")
         return None, {}
-    return _read_series_csv(path, notes)
+    name, t, cols = max(found, key=lambda f: len(f[1]))
+    if len(found) > 1:
+        notes.append(f"the run wrote {len(found)} gauge series; the report reads {name}, which has the most samples.")
+    return t, cols
 
 
 def _read_series_csv(path: Path, notes: list[str]) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
@@ -276,10 +285,22 @@ def _read_series_csv(path: Path, notes: list[str]) -> tuple[np.ndarray | None, d
     return arr[:, 0], {n: arr[:, j + 1] for j, n in enumerate(names)}
 
 
-def _read_snapshot_index(folder: Path, notes: list[str]) -> list[SnapshotEntry]:
-    """snapshots/index.csv rows whose file exists; falls back to scanning *.npz."""
+def _read_snapshots(path: Path, config: dict[str, Any], notes: list[str]) -> list[SnapshotEntry]:
+    """The snapshots of the run's ``snapshots_npz`` output, in the folder it names
+    (snapshots/ by default); of several, the one with the most."""
+    folders = [str(o.get("directory") or "snapshots") for o in config.get("outputs") or []
+               if isinstance(o, dict) and o.get("type") == "snapshots_npz"] or ["snapshots"]
+    found = [(name, _read_snapshot_index(path / name, name, notes)) for name in folders]
+    name, entries = max(found, key=lambda f: len(f[1]))
+    if len(found) > 1:
+        notes.append(f"the run wrote {len(found)} snapshot series; the report reads {name}/, which has the most.")
+    return entries
+
+
+def _read_snapshot_index(folder: Path, name: str, notes: list[str]) -> list[SnapshotEntry]:
+    """``folder``/index.csv rows whose file exists; falls back to scanning *.npz."""
     if not folder.is_dir():
-        notes.append("no snapshots/ folder: snapshot figures skipped.")
+        notes.append(f"no {name}/ folder: snapshot figures skipped.")
         return []
     entries: list[SnapshotEntry] = []
     index = folder / "index.csv"
@@ -293,7 +314,7 @@ def _read_snapshot_index(folder: Path, notes: list[str]) -> list[SnapshotEntry]:
                 if e.path.is_file():
                     entries.append(e)
     else:
-        notes.append("no snapshots/index.csv: times read from the .npz files.")
+        notes.append(f"no {name}/index.csv: times read from the .npz files.")
         for f in sorted(folder.glob("*.npz")):
             try:
                 with np.load(f) as z:

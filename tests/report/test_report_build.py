@@ -238,3 +238,24 @@ def test_a_running_record_says_whether_its_process_is_alive(run2d_stopped):
     finally:
         going.kill()
         going.wait()
+
+
+def test_the_gauges_and_snapshots_are_read_where_the_outputs_put_them(run2d, gauge_shift_s):
+    """A run whose outputs name another gauge file and snapshot folder: the report read
+    gauges.csv and snapshots/ only, said there were none and drew no gauge or snapshot."""
+    cfg = yaml.safe_load((run2d / "config.resolved.yaml").read_text())
+    cfg["outputs"] = [{"type": "gauges_csv", "every_s": 0.05, "file": "coarse.csv"},
+                      {"type": "gauges_csv", "every_s": 0.01, "file": "depths.csv"},
+                      {"type": "snapshots_npz", "every_s": 2.0, "directory": "frames"}]
+    (run2d / "config.resolved.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    (run2d / "gauges.csv").rename(run2d / "depths.csv")
+    lines = (run2d / "depths.csv").read_text().splitlines()
+    (run2d / "coarse.csv").write_text("\n".join(lines[:1] + lines[1::5]) + "\n")
+    (run2d / "snapshots").rename(run2d / "frames")
+    logs = []
+    make_report(run2d, log=logs.append)
+    out = run2d / "report"
+    _assert_pngs(out, ["gauges.png", "free_surface.png"])
+    rows = _rows(out / "metrics.csv")
+    assert float(rows["P1"]["arrival_error_s"]) == pytest.approx(gauge_shift_s, abs=0.011)
+    assert any("the report reads depths.csv, which has the most samples" in m for m in logs)
