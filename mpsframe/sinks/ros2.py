@@ -29,7 +29,7 @@ import time
 from typing import Any, ClassVar, Literal, Mapping
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mpsframe.sinks.base import Frame, RunInfo, Sink, SinkUnavailable
 from mpsframe.sinks.registry import SINKS
@@ -129,7 +129,7 @@ class RosContext:
 class Ros2Params(rm.TopicParams):
     """Keys of the ``ros2`` sink."""
 
-    node_name: str = Field("mpsframe", description="ROS 2 node name")
+    node_name: str = Field("mpsframe", description="ROS 2 node name (letters, digits and '_', not starting with a digit)")
     qos: rm.TopicQos = Field(default_factory=rm.TopicQos, description="per-topic QoS")
     domain_id: int | None = Field(None, ge=0, le=232, description="null: ROS_DOMAIN_ID from the environment")
     ros_args: list[str] = Field(
@@ -144,6 +144,14 @@ class Ros2Params(rm.TopicParams):
     )
     queue_size: int = Field(4, ge=1, description="frames waiting for the publisher thread")
     drop_policy: Literal["drop_oldest", "block"] = Field("drop_oldest", description="when the queue is full")
+
+    @field_validator("node_name")
+    @classmethod
+    def _a_ros_node_name(cls, name: str) -> str:
+        if not rm.ROS_NAME_TOKEN.fullmatch(name):
+            raise ValueError(f"'{name}' is not a ROS 2 node name: letters, digits and '_' only, not starting with a "
+                             "digit (e.g. mpsframe or flume_run1)")
+        return name
 
 
 @SINKS.register

@@ -43,10 +43,11 @@ without ROS installed.
 from __future__ import annotations
 
 import array
+import re
 from typing import Any, Literal, Mapping, Sequence
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mpsframe.config.strict import Strict
 from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, VELOCITY_LAYER_FIELDS, RunInfo, SinkParams
@@ -54,6 +55,8 @@ from mpsframe.sinks.base import INFLOW_COLUMNS, VELOCITY_COMPONENTS, VELOCITY_LA
 POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
 FLOAT32_MULTI_ARRAY = "std_msgs/msg/Float32MultiArray"
 CLOCK = "rosgraph_msgs/msg/Clock"
+# one part of a ROS 2 name (a node, or a topic between its slashes)
+ROS_NAME_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 # sensor_msgs/PointField datatype codes
 INT8, UINT8, FLOAT32 = 1, 2, 7
@@ -156,6 +159,15 @@ class TopicParams(SeriesCloudParams):
         "/mpsframe", description="topics are <prefix>/gauges, <prefix>/particles (and <prefix>/gauge_velocity ...)")
     frame_id: str = Field("world", description="header.frame_id of the cloud")
     clock: bool = Field(True, description="also publish /clock (rosgraph_msgs/Clock, simulated time)")
+
+    @field_validator("topic_prefix")
+    @classmethod
+    def _a_ros_name(cls, prefix: str) -> str:
+        # refused here, not when the ros2 sink opens its publishers, nor at a replay of the mcap
+        if not all(ROS_NAME_TOKEN.fullmatch(token) for token in prefix.strip("/").split("/") if prefix.strip("/")):
+            raise ValueError(f"'{prefix}' is not a ROS 2 topic prefix: its '/'-separated parts hold letters, digits "
+                             "and '_' only, and none starts with a digit (e.g. /mpsframe or /flume/run1)")
+        return prefix
 
 
 def topic_names(params: TopicParams) -> dict[str, str]:

@@ -77,6 +77,11 @@ BAD_VALUES = [
      "where outputs.0 ('snapshots_npz') writes 'out'", True),
     ("output_beyond_the_run_dir", {"outputs": [{"type": "gauges_csv", "file": "../gauges.csv"}]},
      "'../gauges.csv' is not inside the run directory", True),
+    # refused before the run, not when the ros2 sink opens, nor at a replay of the recording
+    ("topic_prefix_with_a_space", {"outputs": [{"type": "mcap", "topic_prefix": "/my run"}]},
+     "outputs.0.topic_prefix (bad.yaml, line", True),
+    ("node_name_with_a_space", {"outputs": [{"type": "ros2", "node_name": "my node"}]},
+     "'my node' is not a ROS 2 node name", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},

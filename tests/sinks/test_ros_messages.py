@@ -101,3 +101,15 @@ def test_sinks_pass_the_registry_checks():
     for cls, name in ((Ros2Sink, "ros2"), (McapSink, "mcap"), (RerunSink, "rerun"), (VtkSink, "vtk")):
         assert cls.name == name and SINKS.register(cls) is cls
         assert cls.Params().model_dump()  # every key has a default
+
+
+@pytest.mark.parametrize("prefix, gauges", [("/mpsframe", "/mpsframe/gauges"), ("/flume/run1/", "/flume/run1/gauges"),
+                                            ("/", "/gauges"), ("lab_2", "/lab_2/gauges")])
+def test_a_topic_prefix_of_ros_names_gives_its_topics(prefix, gauges):
+    assert rm.topic_names(Ros2Params(topic_prefix=prefix))["gauges"] == gauges
+
+
+@pytest.mark.parametrize("prefix", ["/my run", "/1abc", "a//b", "/flume-1", "/ü"])
+def test_a_topic_prefix_ros_2_would_refuse_is_refused_with_the_params(prefix):
+    with pytest.raises(ValueError, match="is not a ROS 2 topic prefix"):
+        Ros2Params(topic_prefix=prefix)
