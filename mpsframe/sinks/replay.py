@@ -81,6 +81,10 @@ def replay(path: Path | Sequence[Path], *, rate: float = 1.0, topics: list[str] 
     require_ros()
     channels = list({ch.topic: (schema, ch) for p in reversed(paths) for schema, ch in mcap_sink.list_channels(p)}
                     .values())  # one per topic, as the first recording has it
+    recorded = sorted(c.topic for _, c in channels)
+    absent = [t for t in topics or () if t not in recorded and t != "/clock"]
+    if absent:  # a misspelt topic would replay /clock alone, and say nothing else
+        raise ValueError(f"--topics {' '.join(absent)}: not in the recording, whose topics are {', '.join(recorded)}")
     wanted = None if topics is None else set(topics) | ({"/clock"} if clock else set())
     has_clock = any(c.topic == "/clock" for _, c in channels)
     ros = RosContext(node_name, domain_id, ["--disable-external-lib-logs"])

@@ -95,3 +95,14 @@ def test_replay_of_a_run_directory_plays_its_segments_in_turn(listener, tmp_path
     assert len(got) == len(recorded) == 6
     for r, d in zip(got, recorded):  # in the order of the segments (CDR may carry up to 3 bytes of padding)
         assert r[: len(d)] == d and len(r) - len(d) < 4
+
+
+def test_a_topic_the_recording_lacks_is_named_with_those_it_has(tmp_path, mps):
+    """A misspelt --topics replayed /clock alone and exited 0."""
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 3, 500), [S.frame(i, 500, 3) for i in range(2)])
+    r = mps.run_cli("replay", tmp_path / "run.mcap", "--rate", "0", "--topics", "/mpsframe/gauge", "--delay", "0",
+                    timeout=REPLAY_LIMIT_S)
+    assert r.returncode == 2, r.stderr
+    msg = " ".join(r.stderr.split())
+    assert msg.startswith("mpsframe replay: --topics /mpsframe/gauge: not in the recording")
+    assert "/clock, /mpsframe/gauges, /mpsframe/particles" in msg and "Traceback" not in msg
