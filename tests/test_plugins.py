@@ -73,3 +73,28 @@ def test_a_plugin_that_exits_at_import_is_a_config_error(tmp_path, capsys, mps):
     msg = mps.assert_one_paragraph_error(capsys.readouterr().err)
     assert code == 2
     assert "plugins.0" in msg and "quits.py called sys.exit(3) at import" in msg
+
+
+@pytest.mark.parametrize("name, body, needle", [
+    ("wide", "return 1.0 if r <= 2.0 * re else 0.0", "gives W(1 re) = 1, where a weight vanishes at re and beyond"),
+    ("rising", "return r / re if r < re else 0.0", "where a weight does not increase with r"),
+    ("negative", "return -1.0 if r < re else 0.0", "where a weight is finite and non-negative"),
+])
+def test_a_plugin_kernel_that_is_no_mps_weight_is_refused(tmp_path, capsys, mps, name, body, needle):
+    """n0, lambda and every operator assume a weight that is non-negative, non-increasing
+    and zero from re on; a plugin's that is not ran on as if it were."""
+    (tmp_path / "odd_kernel.py").write_text(
+        "from numba import njit\n"
+        "from mpsframe.core.signatures import KERNEL_SIGNATURE\n"
+        "from mpsframe.stages.base import Stage\n"
+        "from mpsframe.stages.registry import register\n\n\n"
+        f"@njit(KERNEL_SIGNATURE)\ndef weight(r, re):\n    {body}\n\n\n"
+        f"@register\nclass Odd(Stage):\n"
+        f"    kind = 'kernel'\n    name = 'odd_{name}'\n\n"
+        "    def build(self, ctx):\n        return weight\n")
+    scene = mps.write_scene(tmp_path / "odd.yaml", mps.tiny_scene_dict(
+        plugins=["odd_kernel.py"], numerics={"stages": {"kernel": {"type": f"odd_{name}"}}}))
+    code = cli.main(["check", str(scene)])
+    msg = mps.assert_one_paragraph_error(capsys.readouterr().err)
+    assert code == 2
+    assert "numerics.stages.kernel" in msg and "(plugin file odd_kernel.py)" in msg and needle in msg

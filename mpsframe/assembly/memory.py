@@ -49,7 +49,8 @@ def fluid_minimum_mib(cfg) -> float:
     copy of its pairs, the solver's workspace and the outputs' frames; a step of the
     shipped configs holds 1.8-3.0 times this (tests/assembly/test_memory_estimate.py), so
     a run this exceeds the machine's memory cannot fit."""
-    from mpsframe.assembly.pipeline import list_radii, scene_context
+    from mpsframe.assembly.context import scene_context
+    from mpsframe.assembly.pipeline import list_radii
     from mpsframe.core.lattice import stencil_offsets
 
     scene, l0 = cfg.scene, cfg.numerics.l0

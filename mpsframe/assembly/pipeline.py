@@ -8,7 +8,6 @@ assembled phases touch are allocated (DESIGN §4).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -17,13 +16,12 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from mpsframe.assembly.context import scene_context
 from mpsframe.assembly.inflows import InflowFailure, inflow_phase, inflow_speeds
 from mpsframe.assembly.resolve import Resolved
-from mpsframe.config.models import Config, downward_g
-from mpsframe.core import lattice as lattice_constants
+from mpsframe.config.models import downward_g
 from mpsframe.core.boundary import enforce_wall_clearance, wall_patch_radius
 from mpsframe.core.integrate import add_gravity, correct, count_outside, predict, pressure_velocity_change
-from mpsframe.core.kernels import kernel_id_of
 from mpsframe.core.neighbours import build_skinned_rows, pairs_within
 from mpsframe.core.operators import compute_laplacian_vector, compute_number_density, max_speed
 from mpsframe.core.skin import count_outrun, local_skins
@@ -102,35 +100,6 @@ class SolverStats:
             "nonzeros_last": self.nonzeros_last,
             "one_thread_solves": self.one_thread_solves,
         }
-
-
-def scene_context(cfg: Config, kernel=None) -> BuildContext:
-    """The lattice constants and radii (m) of ``cfg``'s scene; with ``kernel``, the kernel's
-    reference number densities and the Laplacian's lambda too."""
-    n = cfg.numerics
-    l0 = n.l0
-    ctx = BuildContext(
-        dim=cfg.scene.dimension,
-        l0=l0,
-        rho=cfg.physics.rho,
-        nu=cfg.physics.nu,
-        gravity=np.asarray(cfg.physics.gravity, float),
-        re_n=n.re_number_density * l0,
-        re_grad=n.re_gradient * l0,
-        re_lap=n.re_laplacian * l0,
-    )
-    if kernel is None:
-        return ctx
-    d = ctx.dim
-    return dataclasses.replace(
-        ctx,
-        kernel=kernel,
-        kernel_id=kernel_id_of(kernel),
-        n0=lattice_constants.number_density0(d, l0, ctx.re_n, kernel),
-        n0_grad=lattice_constants.number_density0(d, l0, ctx.re_grad, kernel),
-        n0_lap=lattice_constants.number_density0(d, l0, ctx.re_lap, kernel),
-        lam=lattice_constants.laplacian_lambda(d, l0, ctx.re_lap, kernel),
-    )
 
 
 #: the phases that measure n and the free surface where the particles stand (Simulation.measure_start)

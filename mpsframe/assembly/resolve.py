@@ -15,6 +15,7 @@ import yaml
 from pydantic import ValidationError
 
 from mpsframe.assembly import rundir
+from mpsframe.assembly.context import scene_context
 from mpsframe.assembly.implied_sinks import implied_sinks
 from mpsframe.assembly.memory import fluid_lattice_count, fluid_minimum_mib, fluid_state_mib, memory_for_this_run_mib
 from mpsframe.config import ConfigError, load_config
@@ -26,6 +27,7 @@ from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.base import Stage
+from mpsframe.stages.kernel.properties import weight_problem
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 
 
@@ -139,6 +141,20 @@ def _check_lattice_fits(cfg: Config, lines: LineMap, source: str) -> None:
         )
 
 
+def _check_the_kernel(kernel: Stage, cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where the kernel stage's weight is not an MPS kernel (a plugin's, say;
+    stages/kernel/properties.py), checked at the largest radius the scene uses it at."""
+    ctx = scene_context(cfg)
+    where = format_location(("numerics", "stages", "kernel"), lines, source)
+    named = f"the kernel '{kernel.name}' ({REGISTRIES['kernel'].origin_of(kernel.name)})"
+    try:
+        problem = weight_problem(kernel.build(ctx), max(ctx.re_n, ctx.re_grad, ctx.re_lap))
+    except Exception as exc:  # a plugin's build or weight that raises
+        raise ConfigError(f"invalid config: {where}: {named} failed: {type(exc).__name__}: {exc}.") from None
+    if problem:
+        raise ConfigError(f"invalid config: {where}: {named} {problem}.")
+
+
 def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError where no fluid box holds a lattice site at l0 and no inflow feeds the
     scene (a depth typed in mm for m, or an l0 larger than the water): the run would step
@@ -228,6 +244,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
         for kind in STAGE_KINDS
     }
     sinks = [_instantiate(SINKS, out, ("outputs", k), lines, source, retyped) for k, out in enumerate(cfg.outputs)]
+    _check_the_kernel(stages["kernel"], cfg, lines, source)
     for kind, stage in stages.items():
         problem = stage.scene_problem(cfg)
         if problem:
