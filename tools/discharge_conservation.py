@@ -15,14 +15,13 @@ past every section (true of an outlet downstream of all of them).
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from mpsframe.config.models import Scene
 from mpsframe.geometry.sections import SectionGeometry, share_past
+from mpsframe.report.rundir import open_run_dir
 from study_output import finish  # tools/study_output.py (tools run as scripts)
 
 
@@ -45,24 +44,25 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="discharge_conservation.json")
     args = ap.parse_args(argv)
     run = args.run_dir
-    cfg = yaml.safe_load((run / "config.resolved.yaml").read_text())
+    record = open_run_dir(run)  # the discharge file and the snapshot folder the run's outputs name
+    cfg = record.config
     scene = Scene.model_validate(cfg["scene"])
     l0 = float(cfg["numerics"]["l0"])
     w = scene.section_window * l0
     geo = SectionGeometry(scene)
     names = [s.name for s in scene.sections]
-    data = np.genfromtxt(run / "discharge.csv", delimiter=",", names=True)
-    t = data["t_s"]
-    through = {n: np.concatenate([[0.0], np.cumsum(0.5 * (data[c][1:] + data[c][:-1]) * np.diff(t))])
-               for n, c in zip(names, data.dtype.names[1:])}
-    with open(run / "snapshots" / "index.csv", newline="") as fh:
-        index = list(csv.DictReader(fh))
+    if not record.discharges or not record.snapshots:
+        raise SystemExit(f"{run}: needs a discharge series and snapshots ({'; '.join(record.notes)})")
+    series = record.discharges[0]
+    t = series.t
+    through = {n: np.concatenate([[0.0], np.cumsum(0.5 * (series.q[n][1:] + series.q[n][:-1]) * np.diff(t))])
+               for n in names}
     rows, start, n_fluid_0 = [], None, None
     print(f"{'t (s)':>6} " + " ".join(f"{n + ' through / past':>30}" for n in names) + f" {'removed':>9}")
-    for entry in index:
-        with np.load(run / "snapshots" / entry["file"]) as z:
+    for entry in record.snapshots:
+        with np.load(entry.path) as z:
             x, ptype = z["x"], z["type"]
-        ts = float(entry["t_s"])
+        ts = float(entry.t)
         past = [volume_past(x, ptype, geo, k, w, l0, n in args.full_plane) for k, n in enumerate(names)]
         if start is None:
             start, n_fluid_0 = past, int(np.count_nonzero(ptype == 0))

@@ -24,13 +24,17 @@ import numpy as np
 from mpsframe import references
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.report.metrics import compare_gauge
+from mpsframe.report.rundir import open_run_dir
 from mpsframe.report.shallow_water import grid_from_scene, simulate
 from study_output import bad_variant, finish, variants_from  # tools/study_output.py (tools run as scripts)
 
 
 def run_gauges(run_dir: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    data = np.genfromtxt(run_dir / "gauges.csv", delimiter=",", names=True)
-    return data["t_s"], {name: data[name] for name in data.dtype.names if name != "t_s"}
+    """The run's gauge series, from the file its outputs name (gauges.csv by default)."""
+    run = open_run_dir(run_dir)
+    if run.gauge_t is None:
+        raise SystemExit(f"{run_dir}: no gauge series ({'; '.join(run.notes)})")
+    return run.gauge_t, run.gauge_h
 
 
 def main(argv=None) -> int:
