@@ -320,6 +320,9 @@ class Scene(Strict):
         for k, gate in enumerate(self.gates):
             need(gate.min, f"gates[{k}].min")
             need(gate.max, f"gates[{k}].max")
+            for c, (lo, hi, a, b) in enumerate(zip(self.domain.min, self.domain.max, gate.min, gate.max)):
+                if b <= lo or a >= hi:  # it would build no particle, and hold nothing back
+                    raise ValueError(f"gates[{k}] [{a}, {b}] along {'xyz'[c]} lies outside the domain [{lo}, {hi}]")
         _require_unique("gauge", self.gauges)
         for g in self.gauges:
             need(g.position, f"gauge '{g.name}' position", d - 1)

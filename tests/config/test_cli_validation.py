@@ -31,6 +31,8 @@ BAD_VALUES = [
      "scene.gauges.0.reference", False),
     ("gate_at_rest", {"scene": {"gates": [{"min": [0.2, 0.0], "max": [0.3, 0.6], "lift_speed": 0.0}]}},
      "scene.gates.0.lift_speed", True),
+    ("gate_outside", {"scene": {"gates": [{"min": [0.7, 0.0], "max": [0.8, 0.6], "lift_speed": 1.0}]}},
+     "gates[0] [0.7, 0.8] along x lies outside the domain [0.0, 0.5]", True),
     ("gate_3d_in_2d", {"scene": {"gates": [{"min": [0.2, 0.0, 0.0], "max": [0.3, 0.6, 0.1], "lift_speed": 1.0}]}},
      "gates[0].min", True),
     ("missing_plugin", {"plugins": ["no_such_plugin.py"]}, "plugins.0", True),
