@@ -3,8 +3,9 @@
 Layout: ``config.resolved.yaml``, ``gauges.csv`` (``t_s,<gauge>...``, depth in m),
 ``snapshots/index.csv`` (``step,t_s,file``) + ``snapshots/*.npz`` (t, step, x, v, p, type,
 surface), ``summary.json`` (status, t_reached, end_time...); the gauge series and the
-snapshots are read from the file and folder the run's outputs name, where they name others.  Everything except the config
-may be missing or cut short (a run that was stopped or killed); the record is then partial.
+snapshots are read from the file and folder the run's outputs name, where they name
+others.  Everything except the config may be missing or cut short (a run that was
+stopped or killed); the record is then partial.
 """
 from __future__ import annotations
 
