@@ -3,8 +3,10 @@ errors that name the offending key (its YAML path) and, where known, its line.""
 from __future__ import annotations
 
 import ast
+import math
+import operator
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 import yaml
 from pydantic import BaseModel, ValidationError
@@ -132,32 +134,58 @@ def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str,
     return data
 
 
-_ALLOWED_AST = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load,
-                ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd)
+_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+           ast.Pow: operator.pow}
+_UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 
 
 def _evaluate(expr: str, params: dict[str, float], where: str) -> float:
+    """The value of a parameter expression, in floats: numbers, parameter names and
+    + - * / ** (a division by zero, an overflow or a complex power named, not raised)."""
     try:
         tree = ast.parse(expr, mode="eval")
     except SyntaxError:
         raise ConfigError(f"invalid config: {where}: '={expr}' is not an arithmetic expression.") from None
-    for node in ast.walk(tree):
-        if not isinstance(node, _ALLOWED_AST):
-            raise ConfigError(f"invalid config: {where}: '={expr}' may use only numbers, parameters and + - * / **.")
-        if isinstance(node, ast.Name) and node.id not in params:
-            raise ConfigError(f"invalid config: {where}: '={expr}' names '{node.id}', which is not in parameters ({', '.join(sorted(params)) or 'none defined'}).")
-    return float(eval(compile(tree, "<expr>", "eval"), {"__builtins__": {}}, dict(params)))
+
+    def value(node) -> float:
+        if isinstance(node, ast.Expression):
+            return value(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+            return float(node.value)
+        if isinstance(node, ast.Name):
+            if node.id not in params:
+                raise ConfigError(f"invalid config: {where}: '={expr}' names '{node.id}', which is not in parameters "
+                                  f"({', '.join(sorted(params)) or 'none defined'}).")
+            return float(params[node.id])
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+            return _UNARY[type(node.op)](value(node.operand))
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+            return _BINARY[type(node.op)](value(node.left), value(node.right))
+        raise ConfigError(f"invalid config: {where}: '={expr}' may use only numbers, parameters and + - * / **.")
+
+    try:
+        result = value(tree)
+    except ZeroDivisionError:
+        raise ConfigError(f"invalid config: {where}: '={expr}' divides by zero.") from None
+    except OverflowError:
+        raise ConfigError(f"invalid config: {where}: '={expr}' is too large for a number.") from None
+    if not isinstance(result, float) or not math.isfinite(result):
+        raise ConfigError(f"invalid config: {where}: '={expr}' gives {result}, not a finite real number.")
+    return result
 
 
-def substitute_parameters(data: Any, params: dict[str, float], path: str = "") -> Any:
+def substitute_parameters(data: Any, params: dict[str, float], path: tuple = (),
+                          locate: Callable[[tuple], str] | None = None) -> Any:
     """Replace every string value '=expr' by its value, using the ``parameters`` section
-    (e.g. ``max: [=x_gate + L1, 0.8]``); the expressions allow + - * / ** only."""
+    (e.g. ``max: [=x_gate + L1, 0.8]``); the expressions allow + - * / ** only.
+    ``locate(path)`` names a key in an error (its line in the file)."""
     if isinstance(data, dict):
-        return {k: substitute_parameters(v, params, f"{path}.{k}" if path else str(k)) for k, v in data.items()}
+        return {k: substitute_parameters(v, params, path + (k,), locate) for k, v in data.items()}
     if isinstance(data, list):
-        return [substitute_parameters(v, params, f"{path}.{i}") for i, v in enumerate(data)]
+        return [substitute_parameters(v, params, path + (i,), locate) for i, v in enumerate(data)]
     if isinstance(data, str) and data.startswith("="):
-        return _evaluate(data[1:].strip(), params, path)
+        where = locate(path) if locate else ".".join(map(str, path))
+        return _evaluate(data[1:].strip(), params, where)
     return data
 
 
@@ -250,7 +278,11 @@ def load_config(path: Path, overrides: Iterable[str] = (),
     params = data.get("parameters") or {}
     if not isinstance(params, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in params.values()):
         raise ConfigError(f"invalid config: {format_location(('parameters',), lines, Path(path).name)}: must map names to numbers.")
-    data = {k: (v if k == "parameters" else substitute_parameters(v, params, k)) for k, v in data.items()}
+
+    def locate(key: tuple) -> str:
+        return format_location(key, lines, Path(path).name)
+
+    data = {k: (v if k == "parameters" else substitute_parameters(v, params, (k,), locate)) for k, v in data.items()}
     inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name)
     try:
         cfg = Config.model_validate(data)
