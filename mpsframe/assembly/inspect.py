@@ -66,7 +66,7 @@ def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
                        f"l0 and its top layer at {100 * part:.0f} % of its sites (fill: volume) = {got} m: "
                        f"{100 * (ratio - 1):+.1f} % of its volume")
         elif abs(ratio - 1.0) > tolerance:
-            hint = " (fill: volume fills the top layer in part)" if part > 0 else ""
+            hint = " (fill: volume fills the top layer in part)" if part > 0 and block.fill != "volume" else ""
             out.append(f"fill       fluid[{k}] {dims} m holds {' x '.join(map(str, layers))} layers of l0 = {got} m: "
                        f"{100 * (ratio - 1):+.1f} % of its volume (each extent is rounded to whole layers){hint}")
     return out or ["fill       every fluid box is whole layers of l0"]
