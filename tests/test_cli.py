@@ -145,13 +145,13 @@ def test_an_output_that_cannot_open_keeps_nothing(tmp_path, capsys, tiny_scene, 
     out = tmp_path / "run"
     if existing:
         out.mkdir()
-    (tmp_path / "a_file").write_text("")
-    outputs = f"[{{type: snapshots_npz}}, {{type: vtk, directory: {tmp_path}/a_file/vtk}}]"
+    # a folder inside the run directory whose name the file system refuses (ENAMETOOLONG)
+    outputs = f"[{{type: snapshots_npz}}, {{type: vtk, directory: {'v' * 300}}}]"
     code = cli.main(["run", str(tiny_scene), "--out", str(out), "--no-progress", "--set", f"outputs={outputs}"])
     cap = capsys.readouterr()
     assert code == 2 and cap.out == ""
     err = " ".join(cap.err.split())
-    assert "mpsframe: error: output 'vtk' (outputs.1) failed to open: NotADirectoryError" in err
+    assert "mpsframe: error: output 'vtk' (outputs.1) failed to open: OSError" in err and "File name too long" in err
     assert "the run did not start; nothing was kept" in err and "Traceback" not in cap.err
     assert (list(out.iterdir()) == []) if existing else not out.exists()
 

@@ -169,13 +169,14 @@ def test_an_output_that_fails_to_open_leaves_the_run_as_it_was(mps, collapse, tm
     before = {name: (out / name).read_bytes() for name in (rundir.SUMMARY_FILE, rundir.CONFIG_FILE,
                                                               rundir.FINAL_STATE_FILE)}
     entries = sorted(p.relative_to(out) for p in out.rglob("*"))
-    (tmp_path / "a_file").write_text("")
-    # the first output opens (a new vtk/ with its particles.pvd), the second cannot
+    # the first output opens (a new vtk/ with its particles.pvd), the second cannot: the
+    # file system refuses its folder's name (ENAMETOOLONG)
     r = mps.run_cli("resume", out, "--no-progress", "--set",
-                    f"outputs=[{{type: vtk}}, {{type: vtk, directory: {tmp_path}/a_file/vtk}}]")
+                    f"outputs=[{{type: vtk}}, {{type: vtk, directory: {'v' * 300}}}]")
     assert r.returncode == 2
     said = mps.assert_one_paragraph_error(r.stderr.split("\n", 1)[1])  # after the 'continuing' line
-    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' (outputs.1) failed to open: NotADirectoryError")
+    assert said.startswith(f"mpsframe: error: cannot resume {out}: output 'vtk' (outputs.1) failed to open: OSError")
+    assert "File name too long" in said
     assert "Nothing of the run was changed" in said
     assert {name: (out / name).read_bytes() for name in before} == before
     assert sorted(p.relative_to(out) for p in out.rglob("*")) == entries  # the opened vtk/ is gone again
