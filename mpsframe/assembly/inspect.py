@@ -22,7 +22,8 @@ from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB,
 from mpsframe.assembly.implied_sinks import implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
-from mpsframe.geometry.lattice import axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer
+from mpsframe.geometry.lattice import (axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer,
+                                       window_sum_range)
 from mpsframe.geometry.sections import SectionGeometry
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
@@ -48,6 +49,16 @@ def schedule_text(params: BaseModel, default_every_s: float) -> str:
 
 
 # -- check ---------------------------------------------------------------------------------------------
+def _window_ripple(half_width_l0: float, axes: int, what: str) -> str:
+    """'' for a window of a whole number of l0; else how far off it reads ``what`` (its
+    hats over ``axes`` axes), by where it stands between the lattice columns."""
+    lo, hi = window_sum_range(half_width_l0)
+    if hi - lo < 1e-9:
+        return ""
+    return (f"; not a whole number of l0, so it reads {what} between {100 * lo ** axes:.1f} and "
+            f"{100 * hi ** axes:.1f} % of its value, by where it stands between lattice columns")
+
+
 def fill_lines(scene, l0: float, tolerance: float = 0.005) -> list[str]:
     """How far each fluid box's volume is off because the lattice fills whole layers of l0:
     one line per box off by more than ``tolerance``, or one line saying none is."""
@@ -201,7 +212,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append("")
     if sc.gauges:
         lines.append(f"gauges     window half-width {sc.gauge_window:g} l0 = {sc.gauge_window * l0:.4g} m, "
-                     f"sampled every {cfg.run.gauge_interval:g} s")
+                     f"sampled every {cfg.run.gauge_interval:g} s{_window_ripple(sc.gauge_window, sc.dimension - 1, 'a resting layer')}")
         for g in sc.gauges:
             ref = f", reference {g.reference}" if g.reference else ""
             lines.append(f"  {g.name:<12} at {_point(g.position)} m{ref}")
@@ -209,7 +220,8 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
         lines.append("gauges     none")
     if sc.sections:
         lines.append(f"sections   window half-width {sc.section_window:g} l0 = {sc.section_window * l0:.4g} m; "
-                     f"discharge in {'m^2/s per unit width' if sc.dimension == 2 else 'm^3/s'}")
+                     f"discharge in {'m^2/s per unit width' if sc.dimension == 2 else 'm^3/s'}"
+                     f"{_window_ripple(sc.section_window, 1, 'a uniform flow')}")
         normals = SectionGeometry(sc).normal
         for s, n in zip(sc.sections, normals):
             lines.append(f"  {s.name:<12} " + (f"x = {s.position[0]:g} m, positive along +x" if sc.dimension == 2

@@ -293,11 +293,15 @@ class Scene(Strict):
     gates: list[Gate] = Field(default_factory=list, description="plates pulled up to release the fluid")
     inflows: list[Inflow] = Field(default_factory=list, description="faces through which water enters")
     gauges: list[Gauge] = Field(default_factory=list)
-    gauge_window: float = Field(2.0, gt=0, description="half-width of the gauge window, in l0")
+    # below l0 a window can fall between two lattice columns and read nothing (README "Gauges")
+    gauge_window: float = Field(2.0, ge=1.0, description="half-width of the gauge window, in l0 (at least 1; a whole "
+                                "number reads a resting layer exactly)")
     sections: list[Section] = Field(default_factory=list, description="cross-sections for the discharge")
-    section_window: float = Field(2.0, gt=0, description="half-width of a section's window across it, in l0")
+    section_window: float = Field(2.0, ge=1.0, description="half-width of a section's window across it, in l0 (at "
+                                  "least 1; a whole number reads a uniform flow exactly)")
     probes: list[Probe] = Field(default_factory=list, description="points where the pressure is recorded")
-    probe_radius: float = Field(2.0, gt=0, description="radius of a probe's window, in l0")
+    # from 1 l0 on, every point has a lattice site within reach (the farthest is sqrt(D)/2 l0 away)
+    probe_radius: float = Field(2.0, ge=1.0, description="radius of a probe's window, in l0 (at least 1)")
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -23,6 +23,7 @@ no fluid is filled where a buffer stands.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -92,6 +93,17 @@ def layers_held(block, l0: float) -> list[float]:
     if block.fill == "volume" and part > 0 and centre >= block.min[-1] - TIE * l0:
         held[-1] = block_layers(block.min[-1:], [centre - 0.5 * l0], l0)[0] + part
     return held
+
+
+def window_sum_range(half_width_l0: float, samples: int = 400) -> tuple[float, float]:
+    """The least and the most that the gauges' and sections' hats of half-width
+    ``half_width_l0`` (in l0) sum to over the lattice columns of one axis, as the point
+    moves between two columns: 1 and 1 for a whole number of l0 (a resting layer is read
+    exactly), 0.889 and 1.111 for 1.5 l0 (README "Gauges")."""
+    w = float(half_width_l0)
+    columns = np.arange(-math.ceil(w) - 1, math.ceil(w) + 2)
+    sums = [float(np.clip(1.0 - np.abs(x - columns) / w, 0.0, None).sum() / w) for x in np.arange(samples) / samples]
+    return min(sums), max(sums)
 
 
 # the offset of one row of an evenly filled layer from the next (3D): the golden ratio's

@@ -96,6 +96,9 @@ BAD_VALUES = [
      "'=depth' names 'depth', which is not in parameters (none defined)", True),
     ("parameter_call", {"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.5, "=abs(0.5)"]}]}},
      "may use only numbers, parameters and + - * / **", True),
+    # a window under l0 can stand between two lattice columns: a 0.2 m deep column read 0 m
+    ("gauge_window_under_l0", {"scene": {"gauge_window": 0.1}}, "scene.gauge_window (bad.yaml, line", True),
+    ("probe_radius_under_l0", {"scene": {"probe_radius": 0.5}}, "scene.probe_radius (bad.yaml, line", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},

@@ -80,3 +80,23 @@ def test_one_splashing_particle_bounded(dim, k):
     # with the default window (2 l0) or wider, less than one layer: h never jumps by whole
     # layers; with w = l0 a single particle right above the gauge is worth a whole layer
     assert bound == pytest.approx(L0 / k ** (dim - 1), rel=1e-12)
+
+
+def test_a_window_not_a_whole_number_of_l0_reads_a_layer_as_check_says():
+    """What `check` prints for gauge_window 1.5 (geometry.lattice.window_sum_range:
+    88.9-111.1 % per plan axis) is what the estimator reads of a resting 2D layer
+    as the gauge moves between two columns; at 2 l0 it reads the layer exactly."""
+    from mpsframe.core.gauges import measure_depths
+    from mpsframe.geometry.lattice import window_sum_range
+
+    l0, depth = 0.01, 0.2
+    xs, zs = np.meshgrid((np.arange(100) + 0.5) * l0, (np.arange(20) + 0.5) * l0, indexing="ij")
+    x = np.column_stack([xs.ravel(), zs.ravel()])
+    ptype = np.zeros(len(x), np.int8)
+    gauges = (0.5 + np.linspace(0.0, 1.0, 41) * l0).reshape(-1, 1)  # from a column to the next
+    for window in (1.5, 2.0):
+        out = np.zeros(len(gauges))
+        measure_depths(x, ptype, gauges, window * l0, l0, out)
+        lo, hi = window_sum_range(window)
+        assert out.min() / depth == pytest.approx(lo, abs=2e-3) and out.max() / depth == pytest.approx(hi, abs=2e-3)
+    assert (lo, hi) == pytest.approx((1.0, 1.0))
