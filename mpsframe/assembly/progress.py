@@ -11,6 +11,8 @@ import threading
 import time
 from collections import deque
 
+from numba.core import event
+
 STATUS_EVERY_S = 10.0  # wall seconds between status lines / summary.json refreshes
 RECENT_S = 60.0  # wall seconds over which the status line's current rate is taken
 SLOW_START_S = 15.0  # wall seconds without a finished first step before the run says why
@@ -112,35 +114,59 @@ class Progress:
             self.bar = None
 
 
+class _Compiles(event.Listener):
+    """Counts the numba compilations that start (a kernel loaded from the cache is none)."""
+
+    def __init__(self):
+        self.started = 0
+
+    def on_start(self, ev) -> None:
+        self.started += 1
+
+    def on_end(self, ev) -> None:
+        pass
+
+
 class SlowStartNotice:
     """One line on ``stream`` when the first step has not ended SLOW_START_S after the run
-    began: on a first run numba compiles the kernels, a minute or more in which the run
-    would otherwise print nothing (a warm start of bend90 at l0 = 0.02 m ends its first
-    step in about 8 s)."""
+    began, saying why: on a first run numba compiles the kernels, a minute or more in
+    which the run would otherwise print nothing; with every kernel in numba's cache a
+    large scene's build and first step take that long (bend90 at l0 = 0.01 m: 5 M
+    particles; a warm start of bend90 at 0.02 m ends its first step in about 8 s)."""
 
-    MESSAGE = ("mpsframe: still starting: on a first run on this machine numba compiles the kernels of "
-               "this scene's stages (a minute or two; later runs load them from its cache in seconds)")
+    COMPILING = ("mpsframe: still starting: numba is compiling the kernels of this scene's stages, as on a first "
+                 "run on this machine (a minute or two; later runs load them from its cache in seconds)")
+    BUILDING = ("mpsframe: still starting: building the particles and taking the first step (numba has compiled "
+                "nothing so far: its cache holds this scene's kernels)")
 
     def __init__(self, stream, after_s: float | None = None):
         self._timer = threading.Timer(SLOW_START_S if after_s is None else after_s, self._say, args=(stream,))
         self._timer.daemon = True
         self._said = False
+        self._compiles = _Compiles()
+        self._listening = False
 
     def _say(self, stream) -> None:
         from tqdm import tqdm
 
         self._said = True
+        message = self.COMPILING if self._compiles.started else self.BUILDING
         # tqdm.write clears and redraws a bar on the stream (the first step runs under it)
-        tqdm.write(textwrap.fill(self.MESSAGE, width=100, break_long_words=False), file=stream)
+        tqdm.write(textwrap.fill(message, width=100, break_long_words=False), file=stream)
         stream.flush()
 
     def start(self) -> "SlowStartNotice":
+        event.register("numba:compile", self._compiles)
+        self._listening = True
         self._timer.start()
         return self
 
     def cancel(self) -> bool:
         """Stop the timer (idempotent); True when the line was printed."""
         self._timer.cancel()
+        if self._listening:
+            event.unregister("numba:compile", self._compiles)
+            self._listening = False
         return self._said
 
 

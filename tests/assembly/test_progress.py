@@ -78,7 +78,7 @@ def test_progress_bar_on_a_stream():
 
 def test_a_slow_start_says_why_once(monkeypatch, tmp_path, mps):
     """A run whose first step has not ended SLOW_START_S after it began prints one line
-    saying that numba may be compiling; a start faster than that prints none."""
+    saying why; a start faster than that prints none."""
     from mpsframe.assembly import rundir
     from mpsframe.assembly.resolve import resolve_file
     from mpsframe.assembly.run import run_simulation
@@ -99,8 +99,7 @@ def test_a_slow_start_says_why_once(monkeypatch, tmp_path, mps):
         buf = io.StringIO()
         out = rundir.create_run_dir(tmp_path / f"after_{after_s:g}")
         run_simulation(resolve_file(scene, []), out, progress=False, max_steps=2, stream=buf)
-        assert buf.getvalue().count("mpsframe: still starting: on a first run") == expected, buf.getvalue()
-        assert buf.getvalue().count("numba compiles the kernels") == expected
+        assert buf.getvalue().count("mpsframe: still starting: ") == expected, buf.getvalue()
 
 
 def test_the_notice_is_not_printed_once_cancelled():
@@ -114,3 +113,20 @@ def test_the_notice_is_not_printed_once_cancelled():
     said = SlowStartNotice(buf, after_s=0.0).start()
     time.sleep(0.2)
     assert said.cancel() is True and buf.getvalue().count("still starting") == 1
+
+
+def test_the_notice_says_whether_numba_is_compiling():
+    """With every kernel in numba's cache a slow start is the build and the first step,
+    and the notice said numba was compiling all the same (bend90 at l0 = 0.01 m)."""
+    from numba import njit
+
+    from mpsframe.assembly.progress import SlowStartNotice
+
+    for compiles, expected in ((False, "numba has compiled nothing so far"), (True, "numba is compiling the kernels")):
+        buf = io.StringIO()
+        notice = SlowStartNotice(buf, after_s=0.5).start()
+        if compiles:
+            njit(lambda a: a + 1)(1)  # a fresh function: compiled, not loaded from the cache
+        time.sleep(1.0)
+        assert notice.cancel() is True
+        assert expected in " ".join(buf.getvalue().split()), buf.getvalue()
