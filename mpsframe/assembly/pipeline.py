@@ -489,10 +489,22 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
             sim.removed += int((~inside).sum())
         elif out:
             pos = ", ".join(f"{c:.4g}" for c in st["x"][first])
-            raise StepFailure("correct", f"{out} fluid particle(s) left the domain (particle {first} at ({pos}) m)")
+            raise StepFailure("correct", f"{out} fluid particle(s) left the domain (particle {first} at ({pos}) m)"
+                                         f"{_long_step_hint(dt, ctx.gravity, ctx.l0)}")
 
     phases.append(Phase("guards", guards, ("x", "v")))
     return phases
+
+
+def _long_step_hint(dt: float, gravity, l0: float) -> str:
+    """Where a step of ``dt`` (s) lets a particle fall from rest, g dt^2 / 2, more than
+    half of l0 (m): the step was too long to resolve the motion (numerics.dt: 1 s for
+    1 ms), which the Courant limit cannot see before the water moves.  '' otherwise."""
+    fall = 0.5 * float(np.linalg.norm(gravity)) * dt * dt
+    if fall <= 0.5 * l0:
+        return ""
+    return (f"; this step of dt = {dt:.3g} s lets a particle fall g dt^2/2 = {fall:.3g} m from rest, more than half of "
+            f"l0 = {l0:g} m: give a smaller numerics.dt (the Courant limit shortens a step only once the water moves)")
 
 
 def _gate_motion(sim: Simulation) -> Callable[[float], None]:

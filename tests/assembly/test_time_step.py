@@ -103,3 +103,18 @@ def test_an_end_time_a_sliver_after_an_output_takes_no_sliver_step(tmp_path, mps
     times = [float(r.split(",")[0]) for r in rows]
     assert times[:2] == pytest.approx([0.0, 0.02], abs=1e-12)
     assert times[-1] == pytest.approx(0.0401, abs=1e-12) and len(times) == 3
+
+
+def test_a_step_too_long_to_resolve_a_fall_from_rest_is_named_as_the_cause(tmp_path, capsys, mps):
+    """numerics.dt = 1 s (for 1 ms): the first step from rest drops the water out of the
+    tank, and the failure said only that particles left the domain; it now says that the
+    step lets a particle fall more than half of l0 and to shorten numerics.dt."""
+    from mpsframe import cli
+
+    scene = mps.write_scene(tmp_path / "long.yaml", mps.tiny_scene_dict(numerics={"dt": 1.0}, run={"end_time": 2.0, "gauge_interval": 1.0}))
+    assert cli.main(["run", str(scene), "--out", str(tmp_path / "run"), "--no-progress"]) == 3
+    err = " ".join(capsys.readouterr().err.split())
+    assert "left the domain" in err and "this step of dt = 1 s lets a particle fall g dt^2/2 = 4.9 m" in err, err
+    assert "give a smaller numerics.dt" in err
+    scene = mps.write_scene(tmp_path / "short.yaml", mps.tiny_scene_dict())  # the tiny tank's own 2 ms: no hint
+    assert cli.main(["run", str(scene), "--out", str(tmp_path / "run2"), "--no-progress"]) == 0
