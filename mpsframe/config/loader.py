@@ -146,6 +146,8 @@ def _evaluate(expr: str, params: dict[str, float], where: str) -> float:
         tree = ast.parse(expr, mode="eval")
     except SyntaxError:
         raise ConfigError(f"invalid config: {where}: '={expr}' is not an arithmetic expression.") from None
+    except (RecursionError, MemoryError):
+        raise ConfigError(f"invalid config: {where}: '={expr[:40]}...' nests too deeply to read.") from None
 
     def value(node) -> float:
         if isinstance(node, ast.Expression):
@@ -169,6 +171,8 @@ def _evaluate(expr: str, params: dict[str, float], where: str) -> float:
         raise ConfigError(f"invalid config: {where}: '={expr}' divides by zero.") from None
     except OverflowError:
         raise ConfigError(f"invalid config: {where}: '={expr}' is too large for a number.") from None
+    except RecursionError:
+        raise ConfigError(f"invalid config: {where}: '={expr[:40]}...' nests too deeply.") from None
     if not isinstance(result, float) or not math.isfinite(result):
         raise ConfigError(f"invalid config: {where}: '={expr}' gives {result}, not a finite real number.")
     return result

@@ -30,3 +30,12 @@ def test_integer_powers_are_taken_in_floats(mps, tmp_path):
     with pytest.raises(ConfigError, match="too large for a number"):
         _fluid_max(mps, tmp_path, [0.5, "=10 ** 10 ** 10"], {})
     assert _fluid_max(mps, tmp_path, ["=2 ** -1", "=0.5 ** 1"], {}) == [0.5, 0.5]
+
+
+def test_an_expression_nested_too_deeply_is_one_paragraph():
+    from mpsframe.config import ConfigError
+    from mpsframe.config.loader import _evaluate
+
+    with pytest.raises(ConfigError, match="nests too deeply to read"):
+        _evaluate("-" * 100_000 + "1", {}, "scene.fluid.0.max.1")
+    assert _evaluate("-" * 300 + "1", {}, "scene.fluid.0.max.1") == 1.0
