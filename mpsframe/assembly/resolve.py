@@ -184,6 +184,7 @@ def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, s
     open truncated the first, and both wrote rows into one CSV."""
     claimed: list[tuple[tuple[str, ...], str]] = [
         ((name,), "the run itself") for name in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE)]
+    claimed.append(((rundir.REPORT_DIR,), "`mpsframe report` (its default folder)"))
     for sink in implied_sinks(cfg, sinks):
         claimed += [(PurePosixPath(path).parts, f"the {sink.name} output the run adds for {_IMPLIED_FOR[sink.name]}")
                     for path in sink.run_dir_paths().values()]

@@ -31,6 +31,7 @@ GAUGES_FILE = "gauges.csv"
 SNAPSHOT_DIR = "snapshots"
 FINAL_STATE_FILE = "final_state.npz"
 SUMMARY_FILE = "summary.json"
+REPORT_DIR = "report"  # where `mpsframe report RUN_DIR` writes unless given --out
 STATE_KEYS = ("x", "v", "p", "type", "surface", "inflow")
 
 

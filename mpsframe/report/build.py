@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from mpsframe import references
+from mpsframe.assembly.rundir import REPORT_DIR
 from mpsframe.atomic_files import os_error_reason
 from mpsframe.report import front
 from mpsframe.report.discharge_section import discharge_markdown, discharge_section
@@ -31,7 +32,7 @@ def make_report(run_dir: str | Path, out_dir: str | Path | None = None,
     """Write the report of ``run_dir`` into ``out_dir`` (default RUN_DIR/report/);
     ``overrides`` (``report.key=value``) change what is drawn and judged, not the run."""
     run = open_run_dir(run_dir, overrides)
-    out = Path(out_dir) if out_dir is not None else run.path / "report"
+    out = Path(out_dir) if out_dir is not None else run.path / REPORT_DIR
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

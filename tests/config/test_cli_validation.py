@@ -77,6 +77,8 @@ BAD_VALUES = [
     ("output_inside_another", {"outputs": [{"type": "snapshots_npz", "directory": "out"},
                                            {"type": "gauges_csv", "file": "out/gauges.csv"}]},
      "where outputs.0 ('snapshots_npz') writes 'out'", True),
+    ("output_in_the_reports_folder", {"outputs": [{"type": "vtk", "directory": "report"}]},
+     "where `mpsframe report` (its default folder) writes 'report'", True),
     ("output_beyond_the_run_dir", {"outputs": [{"type": "gauges_csv", "file": "../gauges.csv"}]},
      "'../gauges.csv' is not inside the run directory", True),
     # refused before the run, not when the ros2 sink opens, nor at a replay of the recording
