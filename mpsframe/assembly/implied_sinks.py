@@ -7,19 +7,18 @@ from mpsframe.sinks.inflow_csv import InflowCsv, InflowCsvParams
 from mpsframe.sinks.pressures_csv import PressuresCsv, PressuresCsvParams
 
 
+# each CSV sink a run adds on its own, in this order, and the scene.<key> whose sites make it add it
+_IMPLIED = ((GaugesCsv, GaugesCsvParams, "gauges"), (DischargeCsv, DischargeCsvParams, "sections"),
+            (PressuresCsv, PressuresCsvParams, "probes"), (InflowCsv, InflowCsvParams, "inflows"))
+#: {sink name: the scene.<key> that makes a run add it}
+IMPLIED_FOR = {sink.name: key for sink, _, key in _IMPLIED}
+
+
 def implied_sinks(cfg, sinks) -> list:
     """The CSV sinks a run adds on its own, every ``run.gauge_interval``: ``gauges_csv``
     when the scene has gauges, ``discharge_csv`` when it has sections, ``pressures_csv``
     when it has probes, ``inflow_csv`` when it has inflows, unless ``outputs`` lists one."""
     names = {s.name for s in sinks}
     every = cfg.run.gauge_interval
-    out = []
-    if cfg.scene.gauges and GaugesCsv.name not in names:
-        out.append(GaugesCsv(GaugesCsvParams(every_s=every)))
-    if cfg.scene.sections and DischargeCsv.name not in names:
-        out.append(DischargeCsv(DischargeCsvParams(every_s=every)))
-    if cfg.scene.probes and PressuresCsv.name not in names:
-        out.append(PressuresCsv(PressuresCsvParams(every_s=every)))
-    if cfg.scene.inflows and InflowCsv.name not in names:
-        out.append(InflowCsv(InflowCsvParams(every_s=every)))
-    return out
+    return [sink(params(every_s=every)) for sink, params, key in _IMPLIED
+            if getattr(cfg.scene, key) and sink.name not in names]

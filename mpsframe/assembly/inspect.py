@@ -19,7 +19,7 @@ from pydantic_core import PydanticUndefined
 from mpsframe.assembly import compile_ahead, rundir
 from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib,
                                       helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning)
-from mpsframe.assembly.implied_sinks import implied_sinks
+from mpsframe.assembly.implied_sinks import IMPLIED_FOR, implied_sinks
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import (axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer,
@@ -236,9 +236,8 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines.append("outputs")
     gi = cfg.run.gauge_interval
     for implied in implied_sinks(cfg, res.sinks):
-        why = {"gauges_csv": "gauges", "discharge_csv": "sections", "pressures_csv": "probes",
-               "inflow_csv": "inflows"}[implied.name]
-        lines.append(f"  {implied.name} (added because the scene has {why})  every {gi:g} s of simulated time")
+        lines.append(f"  {implied.name} (added because the scene has {IMPLIED_FOR[implied.name]})  every {gi:g} s of "
+                     "simulated time")
     for s in res.sinks:
         lines.append(f"  {s.name:<14} {schedule_text(s.params, gi)}; {_fmt_params(s.params)}   [{SINKS.origin_of(s.name)}]")
     if not res.sinks and not sc.gauges and not sc.sections and not sc.inflows:

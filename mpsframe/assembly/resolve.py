@@ -16,7 +16,7 @@ from pydantic import ValidationError
 
 from mpsframe.assembly import rundir
 from mpsframe.assembly.context import scene_context
-from mpsframe.assembly.implied_sinks import implied_sinks
+from mpsframe.assembly.implied_sinks import IMPLIED_FOR, implied_sinks
 from mpsframe.assembly.memory import fluid_lattice_count, fluid_minimum_mib, fluid_state_mib, memory_for_this_run_mib
 from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
@@ -172,11 +172,6 @@ def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> 
     )
 
 
-# the sites a scene declares -> the series the run writes of them on its own
-_IMPLIED_FOR = {"gauges_csv": "scene.gauges", "discharge_csv": "scene.sections", "pressures_csv": "scene.probes",
-                "inflow_csv": "scene.inflows"}
-
-
 def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError where an output's file or folder lies outside the run directory, or
     where two outputs (one the run adds on its own included), or an output and the run's
@@ -186,7 +181,7 @@ def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, s
         ((name,), "the run itself") for name in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE)]
     claimed.append(((rundir.REPORT_DIR,), "`mpsframe report` (its default folder)"))
     for sink in implied_sinks(cfg, sinks):
-        claimed += [(PurePosixPath(path).parts, f"the {sink.name} output the run adds for {_IMPLIED_FOR[sink.name]}")
+        claimed += [(PurePosixPath(path).parts, f"the {sink.name} output the run adds for scene.{IMPLIED_FOR[sink.name]}")
                     for path in sink.run_dir_paths().values()]
     for k, sink in enumerate(sinks):
         for key, path in sink.run_dir_paths().items():
