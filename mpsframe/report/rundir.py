@@ -174,7 +174,7 @@ def _series_outputs(path: Path, config: dict[str, Any], sink: str, default_file:
     """``(output spec, file name, t, {column: values})`` of each ``sink`` output of the run
     whose file exists and reads; ``implied``: the run wrote ``default_file`` on its own
     when ``outputs`` lists no such sink."""
-    specs = [o for o in config.get("outputs") or [] if isinstance(o, dict) and o.get("type") == sink]
+    specs = _outputs_of(config, sink)
     if implied and not specs:
         specs = [{"type": sink}]
     for spec in specs:
@@ -185,6 +185,11 @@ def _series_outputs(path: Path, config: dict[str, Any], sink: str, default_file:
         t, cols = _read_series_csv(path / name, notes)
         if t is not None:
             yield spec, name, t, cols
+
+
+def _outputs_of(config: dict[str, Any], sink: str) -> list[dict[str, Any]]:
+    """The run's ``outputs`` entries of the type ``sink``."""
+    return [o for o in config.get("outputs") or [] if isinstance(o, dict) and o.get("type") == sink]
 
 
 def _scene_names(config: dict[str, Any], key: str) -> list[str]:
@@ -289,8 +294,7 @@ def _read_series_csv(path: Path, notes: list[str]) -> tuple[np.ndarray | None, d
 def _read_snapshots(path: Path, config: dict[str, Any], notes: list[str]) -> list[SnapshotEntry]:
     """The snapshots of the run's ``snapshots_npz`` output, in the folder it names
     (snapshots/ by default); of several, the one with the most."""
-    folders = [str(o.get("directory") or "snapshots") for o in config.get("outputs") or []
-               if isinstance(o, dict) and o.get("type") == "snapshots_npz"] or ["snapshots"]
+    folders = [str(o.get("directory") or "snapshots") for o in _outputs_of(config, "snapshots_npz")] or ["snapshots"]
     found = [(name, _read_snapshot_index(path / name, name, notes)) for name in folders]
     name, entries = max(found, key=lambda f: len(f[1]))
     if len(found) > 1:
