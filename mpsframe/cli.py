@@ -287,8 +287,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--end-time", type=float, metavar="T", help="run to T s instead of the config's run.end_time")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="change a stage, physics or run key from here on (repeatable; recorded in the "
-                        "summary's segment; a failed run continues only with a change)")
+                   help="change a stage, physics, run, output or report key from here on, not the scene "
+                        "(repeatable; recorded in the summary's segment; a failed run continues only with a "
+                        "change)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (status lines every ~10 s instead)")
     p.add_argument("--max-steps", type=_positive_int, metavar="N",
                    help="stop after N more steps (the stopped run's own step cap does not carry over)")

@@ -7,18 +7,20 @@ killed left the one of its last checkpoint (``run.checkpoint_every_wall_s``),
 reads: neighbours, number densities, the free surface and the PPE are recomputed
 from x and v each step, and p is only the solver's first guess.  The walls are
 rebuilt from the config and checked against the saved ones, so a change of geometry is
-refused instead of silently continued; ``--set`` may change stages, physics and run
-keys, and each segment of the summary lists the changes it ran with.  The continued run appends to the
+refused instead of silently continued; ``--set`` may change stages, physics, run,
+outputs and report keys but not the scene (``check_scene_kept``), and each segment of the summary lists the changes it ran with.  The continued run appends to the
 same gauge series and snapshot index, so the run directory reads as one record.
 """
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from mpsframe.assembly import rundir
 from mpsframe.assembly.inflows import entered_by_layers
@@ -42,6 +44,7 @@ class ResumePoint:
     arrays: dict[str, np.ndarray]  # x, v, p, type and, with inflows, inflow (as saved)
     previous: dict[str, Any]  # the summary.json of the stopped run
     changes: tuple[str, ...] = ()  # --set overrides this segment runs with (recorded in its summary)
+    config: dict[str, Any] | None = None  # the config.resolved.yaml the stopped run ran with
 
 
 def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoint:
@@ -76,9 +79,10 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
             # whose own summary (the counts, the inflows' travel) is the one to continue from
             if previous.get("steps") != step and "summary" in data.files:
                 previous = json.loads(str(data["summary"]))
-    except (ValueError, KeyError, OSError) as exc:
-        raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE} or {rundir.SUMMARY_FILE} "
-                          f"is unreadable ({exc}).") from None
+        config = yaml.safe_load((run_dir / rundir.CONFIG_FILE).read_text(encoding="utf-8"))
+    except (ValueError, KeyError, OSError, yaml.YAMLError) as exc:
+        raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE}, {rundir.SUMMARY_FILE} or "
+                          f"{rundir.CONFIG_FILE} is unreadable ({exc}).") from None
     if previous.get("status") == "running":
         if is_mpsframe_process(previous.get("pid")):
             raise ResumeError(f"cannot resume {run_dir}: it is still running (process {previous['pid']}); stop it "
@@ -88,7 +92,71 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
         raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); unchanged, "
                           "its state would fail again. Continue it with a change (--set KEY=VALUE, e.g. "
                           "scene.domain.remove_outside=true) or start it anew with 'mpsframe run'.")
-    return ResumePoint(run_dir, t, step, arrays, previous, tuple(changes))
+    return ResumePoint(run_dir, t, step, arrays, previous, tuple(changes), config if isinstance(config, dict) else None)
+
+
+# What built the saved particles, lays out a recorded series (the gauges' columns, a
+# window's width) or places the state at t (a gate's lift, an inflow's travel, both
+# functions of t from the start): a resumed run keeps these as the stopped run had them.
+# Inside them, the guard a failed run is continued with and what only the report reads.
+KEPT_ON_RESUME = ("scene", "numerics.l0", "numerics.wall_layers", "numerics.dummy_layers")
+FREE_ON_RESUME = ("scene.domain.remove_outside", "scene.gauges.*.reference", "scene.gauges.*.velocity_reference", "scene.gauges.*.bed",
+                  "scene.probes.*.reference")
+
+
+def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
+    """ResumeError (one paragraph) where ``config``, the resolved config a resumed run
+    would run with, changes a key of KEPT_ON_RESUME from the stopped run's.  Checked
+    before anything is built.  A key the stopped run's file lacks (written by an older
+    mpsframe) is not compared; the walls are still compared after the build (restore)."""
+    if point.config is None:
+        return
+    for kept in KEPT_ON_RESUME:
+        saved, new = _at(point.config, kept), _at(config, kept)
+        if saved is None:
+            continue
+        changed = next((p for p in _differences(saved, new, kept) if not _is_free(p)), None)
+        if changed is None:
+            continue
+        by = next((c for c in point.changes if _overlaps(c.split("=", 1)[0].strip(), changed)), None)
+        raise ResumeError(
+            f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes {changed}, which a "
+            "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
+            "dummy_layers, and the recorded series are laid out by the scene's sites. It may change the stages, "
+            "physics, run, outputs and report keys, scene.domain.remove_outside and the gauges' and probes' "
+            "reference data; start a new run ('mpsframe run') to change "
+            "the scene.")
+
+
+def _at(data: Any, dotted: str) -> Any:
+    for key in dotted.split("."):
+        data = data.get(key) if isinstance(data, dict) else None
+    return data
+
+
+def _differences(saved: Any, new: Any, path: str):
+    """Dotted paths (``scene.fluid.0.max``, as --set writes them) where ``new`` differs
+    from ``saved``; keys only ``new`` has are defaults that ``saved`` predates."""
+    if isinstance(saved, dict) and isinstance(new, dict):
+        for key, value in saved.items():
+            yield from _differences(value, new.get(key), f"{path}.{key}")
+    elif (isinstance(saved, list) and isinstance(new, list) and len(saved) == len(new)
+          and any(isinstance(item, (dict, list)) for item in saved)):  # a vector is one value
+        for k, (a, b) in enumerate(zip(saved, new)):
+            yield from _differences(a, b, f"{path}.{k}")
+    elif saved != new:
+        yield path
+
+
+def _is_free(path: str) -> bool:
+    general = re.sub(r"\.\d+(?=\.|$)", ".*", path)
+    return any(general == free or general.startswith(free + ".") for free in FREE_ON_RESUME)
+
+
+def _overlaps(key: str, path: str) -> bool:
+    """Whether the --set key ``key`` (``scene.fluid``) reaches ``path`` (``scene.fluid.0.max``) or
+    lies below it."""
+    return any(a == b or a.startswith(b + ".") for a, b in ((path, key), (key, path)))
 
 
 def _as_killed(previous: dict[str, Any]) -> dict[str, Any]:

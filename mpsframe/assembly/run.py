@@ -33,7 +33,7 @@ from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
 from mpsframe.assembly.progress import Progress, SlowStartNotice, isatty
 from mpsframe.assembly.resolve import Resolved
-from mpsframe.assembly.resume import ResumeError, ResumePoint, restore
+from mpsframe.assembly.resume import ResumeError, ResumePoint, check_scene_kept, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
 from mpsframe.assembly.summary import RunClock, earlier_segments, failure_message, make_summary, process_age_s
 from mpsframe.atomic_files import os_error_reason
@@ -159,6 +159,7 @@ def run_simulation(
     sim: Simulation | None = None
     kept_config = None
     if resume is not None:  # a state that does not fit is refused before any file changes
+        check_scene_kept(resume, res.as_dict())
         sim = build_simulation(res)
         restore(sim, resume)
         kept_config = (run_dir / rundir.CONFIG_FILE).read_text(encoding="utf-8")

@@ -16,7 +16,7 @@ from mpsframe.assembly import rundir
 from mpsframe.assembly.inflows import inflow_record
 from mpsframe.assembly.pipeline import StepFailure, build_simulation
 from mpsframe.assembly.resolve import resolve_file
-from mpsframe.assembly.resume import load_resume_point
+from mpsframe.assembly.resume import ResumeError, load_resume_point
 from mpsframe.assembly.run import run_simulation
 
 L0 = 0.02
@@ -260,3 +260,18 @@ def test_water_that_runs_back_over_the_buffer_is_named(tmp_path):
     opened = run_simulation(resolve_file(inflow_scenes.write(tmp_path / "open.yaml", inflow_scenes.channel(2, L0, end_time=1.6))),
                             tmp_path / "open", progress=False)
     assert opened["inflow_backflow"] == {"inlet": 0} and "behind the face" not in summary_table(opened)
+
+
+def test_a_resumed_run_keeps_the_inflows_rate(tmp_path):
+    """The buffer's travel is the rate's integral from t = 0: continued at another speed it
+    jumped by the difference, and the step failed ("carries 2 layers"), leaving the run
+    marked failed.  The change is refused before the build instead."""
+    scene = inflow_scenes.write(tmp_path / "channel.yaml", inflow_scenes.channel(2, L0, velocity=0.5, end_time=0.1))
+    split = tmp_path / "split"
+    split.mkdir()
+    assert run_simulation(resolve_file(scene), split, progress=False)["status"] == "completed"
+    change = "scene.inflows.0.velocity=1.0"
+    with pytest.raises(ResumeError, match=r"changes scene\.inflows\.0\.velocity, which a resumed run keeps"):
+        run_simulation(resolve_file(split / rundir.CONFIG_FILE, [change, "run.end_time=0.2"]), split,
+                       progress=False, resume=load_resume_point(split, (change,)))
+    assert rundir.read_summary(split)["status"] == "completed"

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -104,14 +105,43 @@ def test_end_time_can_be_extended(collapse, tmp_path):
     assert again["steps"] == sum(s["steps"] for s in again["segments"])
 
 
-def test_a_changed_scene_is_refused(collapse, tmp_path):
+# each was continued before the scene was compared: the fluid change with a summary counting
+# fluid the state did not hold, the gauge's with a gauges.csv refusing its new header
+@pytest.mark.parametrize("change, named", [
+    ("numerics.l0=0.04", "numerics.l0"),
+    ("scene.fluid=[{min: [0.0, 0.0], max: [0.1, 0.4]}]", "scene.fluid.0.max"),
+    ("scene.gauges.1.position=[0.3]", "scene.gauges.1.position"),
+    ("scene.gauges=[]", "scene.gauges"),
+    ("scene.gauge_window=3.0", "scene.gauge_window"),
+])
+def test_a_changed_scene_is_refused(collapse, tmp_path, change, named):
     out = tmp_path / "run"
     _run(collapse, out, max_steps=2)
     before = {f: (out / f).read_bytes() for f in (rundir.CONFIG_FILE, rundir.SUMMARY_FILE, rundir.FINAL_STATE_FILE, "gauges.csv")}
-    with pytest.raises(ResumeError, match="walls"):
-        _resume(out, ["numerics.l0=0.04"])
+    point = dataclasses.replace(load_resume_point(out), changes=(change,))
+    with pytest.raises(ResumeError, match=f"--set {re.escape(change)} changes {re.escape(named)}, which a resumed run keeps"):
+        run_simulation(resolve_file(out / rundir.CONFIG_FILE, [change]), out, progress=False, resume=point)
     assert {f: (out / f).read_bytes() for f in before} == before  # nothing was touched
     assert _resume(out)["status"] == "completed"  # and the run can still be continued
+
+
+def test_the_walls_are_still_compared_where_the_stopped_config_says_nothing(collapse, tmp_path):
+    """A run directory whose config predates a key is not refused for it; what the walls
+    show is (here the saved config is dropped, as if none could be compared)."""
+    out = tmp_path / "run"
+    _run(collapse, out, max_steps=2)
+    point = dataclasses.replace(load_resume_point(out), config=None)
+    with pytest.raises(ResumeError, match="walls"):
+        run_simulation(resolve_file(out / rundir.CONFIG_FILE, ["numerics.l0=0.04"]), out, progress=False, resume=point)
+
+
+def test_report_data_of_a_gauge_may_change_on_resume(collapse, tmp_path):
+    out = tmp_path / "run"
+    _run(collapse, out, max_steps=2)
+    change = "scene.gauges.0.bed=0.0"
+    summary = run_simulation(resolve_file(out / rundir.CONFIG_FILE, [change]), out, progress=False,
+                             resume=load_resume_point(out, (change,)))
+    assert summary["status"] == "completed" and summary["segments"][-1]["changes"] == [change]
 
 
 def test_cli_resume_and_its_refusals(mps, collapse, tmp_path):
