@@ -102,7 +102,7 @@ def memory_estimate(sim) -> dict[str, float]:
     height = cfg.scene.domain.max[-1] - cfg.scene.domain.min[-1]
     speed = math.sqrt(2.0 * g * height)  # the fastest flow the domain's height allows (m/s)
     dt = cfg.numerics.dt
-    if cfg.numerics.courant is not None:  # as choose_dt cuts it at that speed
+    if cfg.numerics.courant is not None and speed > 0:  # as choose_dt cuts it at that speed (none without gravity)
         dt = min(dt, cfg.numerics.courant * cfg.numerics.l0 / speed)
     skin = 2.0 * dt * (speed + g * dt)
     r_max, r_near, two = list_radii(ctx)  # the pipeline's lists

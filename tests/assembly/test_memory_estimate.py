@@ -159,6 +159,15 @@ def test_the_skin_is_the_courant_limited_one_where_the_limit_binds():
     assert skin(0.002) < skin(0.05)  # below the limit dt itself sets it
 
 
+def test_without_gravity_the_skin_is_nil_and_the_estimate_finite():
+    """physics.gravity = 0 (a scene of its own initial velocities): no flow speed from the
+    domain's height, so no Courant cut of dt; this divided by zero, a traceback in check."""
+    sim = build_simulation(resolve_file(CONFIGS / "collapse2d.yaml", ["physics.gravity=[0.0, 0.0]"]))
+    mem = memory_estimate(sim)
+    assert mem["skin_m"] == 0.0
+    assert 0.0 < mem["neighbour_list"] < float("inf")
+
+
 def test_the_estimate_counts_the_fluid_an_inflow_brings():
     """configs/weir2d.yaml starts with 2,000 fluid particles and takes 0.05 m^2/s for
     18 s: 9,000 more by its end time, which the estimate's PPE rows count (no outlet)."""
