@@ -20,6 +20,7 @@ from mpsframe.assembly import compile_ahead, rundir
 from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib,
                                       helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning)
 from mpsframe.assembly.implied_sinks import IMPLIED_FOR, implied_sinks
+from mpsframe.assembly.pipeline import viscous_dt_limit
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import (axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer,
@@ -186,6 +187,11 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     courant = f", courant {num.courant:g} (dt = min(dt, courant l0 / max|v|))" if num.courant else ", fixed"
     lines.append(f"time       dt = {num.dt:g} s{courant}; t = {cfg.run.start_time:g} .. {cfg.run.end_time:g} s"
                  + (f", at most {cfg.run.max_steps} steps" if cfg.run.max_steps else ""))
+    viscous = viscous_dt_limit(l0, ctx.nu)
+    if viscous < num.dt:  # a viscosity given in the wrong unit makes a run of millions of steps
+        steps = (cfg.run.end_time - cfg.run.start_time) / viscous
+        lines.append(f"           the viscous limit 0.2 l0^2 / nu = {viscous:.3g} s (physics.nu = {ctx.nu:g} m^2/s) "
+                     f"cuts every step below dt: at least {steps:.3g} steps")
     lines.append(f"radii      re_number_density = {num.re_number_density:g} l0 = {ctx.re_n:.4g} m; "
                  f"re_gradient = {num.re_gradient:g} l0 = {ctx.re_grad:.4g} m; "
                  f"re_laplacian = {num.re_laplacian:g} l0 = {ctx.re_lap:.4g} m")

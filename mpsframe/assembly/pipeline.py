@@ -53,6 +53,12 @@ class StepFailure(RuntimeError):
         self.phase = phase
 
 
+def viscous_dt_limit(l0: float, nu: float) -> float:
+    """The longest step (s) the explicit viscous term takes stably, 0.2 l0^2 / nu
+    (l0 in m, nu in m^2/s); no limit without viscosity."""
+    return 0.2 * l0**2 / nu if nu > 0 else math.inf
+
+
 @dataclass
 class Phase:
     name: str
@@ -164,8 +170,7 @@ class Simulation:
                 vmax = max(vmax, inflow_speeds(self, self.t), inflow_speeds(self, min(limit, self.t + dt)))
             if vmax > 0:
                 dt = min(dt, n.courant * n.l0 / vmax)
-        if self.ctx.nu > 0:
-            dt = min(dt, 0.2 * n.l0**2 / self.ctx.nu)  # explicit viscous limit
+        dt = min(dt, viscous_dt_limit(n.l0, self.ctx.nu))
         if then - limit < 0.5 * (1.0 - 1e-6) * dt:  # exactly half a step away is landed on, as in Outputs.emit
             limit = then
         remaining = limit - self.t

@@ -118,3 +118,22 @@ def test_a_step_too_long_to_resolve_a_fall_from_rest_is_named_as_the_cause(tmp_p
     assert "give a smaller numerics.dt" in err
     scene = mps.write_scene(tmp_path / "short.yaml", mps.tiny_scene_dict())  # the tiny tank's own 2 ms: no hint
     assert cli.main(["run", str(scene), "--out", str(tmp_path / "run2"), "--no-progress"]) == 0
+
+
+def test_the_viscous_limit_cuts_dt_and_check_says_so(tmp_path, mps):
+    """physics.nu = 1e3 m^2/s (honey's 1e-3 typed without its exponent sign, say): the
+    step is cut to 0.2 l0^2 / nu, and check, which printed dt alone, names the cut and
+    the step count it makes."""
+    from mpsframe.assembly.inspect import check_report
+
+    res = resolve_file(mps.write_scene(tmp_path / "thick.yaml", mps.tiny_scene_dict(physics={"nu": 1e3})))
+    sim = build_simulation(res)
+    l0 = res.config.numerics.l0
+    assert sim.choose_dt() == pytest.approx(0.2 * l0**2 / 1e3, rel=1e-12)
+    report = " ".join(check_report(res, sim).split())
+    steps = (res.config.run.end_time - res.config.run.start_time) / (0.2 * l0**2 / 1e3)
+    assert f"the viscous limit 0.2 l0^2 / nu = {0.2 * l0**2 / 1e3:.3g} s" in report
+    assert f"at least {steps:.3g} steps" in report
+    water = resolve_file(mps.write_scene(tmp_path / "water.yaml", mps.tiny_scene_dict()))
+    assert "viscous limit" not in check_report(water, build_simulation(water))
+    assert build_simulation(water).choose_dt() == DT
