@@ -2,10 +2,15 @@
 anything is written (measured references, report settings, sinks' dependencies)."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
-from mpsframe.assembly.resolve import Resolved
 from mpsframe.config import ConfigError
+from mpsframe.config.report import ReportConfig
+
+if TYPE_CHECKING:  # not imported: mpsframe report reads report_reference_problem without numba
+    from mpsframe.assembly.resolve import Resolved
 
 
 def load_gauge_references(res: Resolved) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -50,32 +55,39 @@ def _load_references(res: Resolved, key: str, load, sites: str = "gauges") -> di
 
 
 def check_report_references(res: Resolved) -> None:
-    """ConfigError unless ``report.clock_gauge`` (if set) is a gauge with a measured
-    reference, and ``report.front`` (if set) names a packaged front (and height, if any)
-    and the scene is one it can score: a 2D column, one fluid box
-    (mpsframe/report/front.py)."""
+    """ConfigError unless the report section's references hold (report_reference_problem)."""
+    problem = report_reference_problem(res.config.report, res.config.scene.model_dump(mode="json"))
+    if problem is not None:
+        raise ConfigError(f"invalid config: {problem[0]}: {problem[1]}")
+
+
+def report_reference_problem(report: ReportConfig, scene: dict[str, Any]) -> tuple[str, str] | None:
+    """``(key, why)`` where ``report.clock_gauge`` (if set) is not a gauge with a measured
+    reference, or ``report.front`` (if set) names no packaged front (or height) or a scene
+    it cannot score (a 2D column, one fluid box; mpsframe/report/front.py); else None.
+    ``scene``: the scene section as plain data (``mpsframe report`` has only that)."""
     from mpsframe.references import list_references
 
-    clock = res.config.report.clock_gauge
-    referenced = [g.name for g in res.config.scene.gauges if g.reference]
+    clock = report.clock_gauge
+    referenced = [g.get("name") for g in scene.get("gauges") or [] if g.get("reference")]
     if clock is not None and clock not in referenced:
-        raise ConfigError(f"invalid config: report.clock_gauge: {clock!r} is not a gauge with a measured reference; "
-                          f"gauges with one: {', '.join(referenced) or 'none'}.")
-    front = res.config.report.front
+        return "report.clock_gauge", (f"{clock!r} is not a gauge with a measured reference; gauges with one: "
+                                      f"{', '.join(referenced) or 'none'}.")
+    front = report.front
     if front is None:
-        return
+        return None
     valid = list_references("front")
     if front.reference not in valid:
-        raise ConfigError(f"invalid config: report.front.reference: unknown front {front.reference!r}; "
-                          f"valid: {', '.join(valid)}.")
+        return "report.front.reference", f"unknown front {front.reference!r}; valid: {', '.join(valid)}."
     heights = list_references("height")
     if front.height_reference is not None and front.height_reference not in heights:
-        raise ConfigError(f"invalid config: report.front.height_reference: unknown back-wall height "
-                          f"{front.height_reference!r}; valid: {', '.join(heights)}.")
-    scene = res.config.scene
-    if scene.dimension != 2 or len(scene.fluid) != 1:
-        raise ConfigError(f"invalid config: report.front: the surge front is scored for a 2D scene with one fluid "
-                          f"column; this scene is {scene.dimension}D with {len(scene.fluid)} fluid boxes.")
+        return "report.front.height_reference", (f"unknown back-wall height {front.height_reference!r}; "
+                                                 f"valid: {', '.join(heights)}.")
+    dimension, fluid = scene.get("dimension"), scene.get("fluid") or []
+    if dimension != 2 or len(fluid) != 1:
+        return "report.front", (f"the surge front is scored for a 2D scene with one fluid column; this scene is "
+                                f"{dimension}D with {len(fluid)} fluid boxes.")
+    return None
 
 
 def check_sinks_available(res: Resolved) -> None:

@@ -9,6 +9,7 @@ stopped or killed); the record is then partial.
 """
 from __future__ import annotations
 
+import copy
 import csv
 import json
 import math
@@ -19,6 +20,7 @@ from typing import Any, Iterable
 import numpy as np
 from pydantic import ValidationError
 
+from mpsframe.assembly.preflight import report_reference_problem
 from mpsframe.config import ConfigError, apply_overrides, read_yaml
 from mpsframe.config.loader import LineMap, explain_validation_error, mark_overridden
 from mpsframe.config.report import ReportConfig
@@ -141,7 +143,8 @@ def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
     config, lines = _read_yaml(cfg_path)
     scene = config.get("scene") or {}
     overrides = list(overrides)
-    report_section = _override_report(dict(config.get("report") or {}), overrides)
+    # a copy: the run's own section stays as it ran (nested keys too), for the references' check below
+    report_section = _override_report(copy.deepcopy(config.get("report") or {}), overrides)
     try:
         report = ReportConfig.model_validate(report_section)
     except ValidationError as exc:
@@ -150,6 +153,7 @@ def open_run_dir(path: str | Path, overrides: Iterable[str] = ()) -> RunDir:
                                              ReportConfig)
         reasons = explained.removeprefix("invalid config: ")
         raise ReportError(f"The report section of {cfg_path} is invalid: {reasons}") from None
+    _check_overridden_references(cfg_path, config, report, overrides)
     notes: list[str] = []
     gauge_t, gauge_h = _read_gauges(p, config, notes)
     snaps = _read_snapshots(p, config, notes)
@@ -231,6 +235,31 @@ def _read_velocities(path: Path, config: dict[str, Any], dim: int, notes: list[s
               for g in gauges if any(c in cols for c in velocity_columns([g], dim))}
         out.append(GaugeVelocityFile(layer=str(spec.get("layer") or "depth_mean"), file=name, t=t, uv=uv))
     return out
+
+
+def _check_overridden_references(cfg_path: Path, config: dict[str, Any], report: ReportConfig,
+                                 overrides: list[str]) -> None:
+    """ReportError where a --set gave the report a reference it cannot score (an unknown
+    front, a clock gauge without a measured series), as ``mpsframe check`` refuses it in a
+    scene file.  A problem the run's own config has (a dataset renamed since) stays a
+    note of its section, so the rest of the report is still written."""
+    if not overrides:
+        return
+    scene = config.get("scene") or {}
+    problem = report_reference_problem(report, scene)
+    if problem is None:
+        return
+    try:
+        before = report_reference_problem(ReportConfig.model_validate(config.get("report") or {}), scene)
+    except ValidationError:
+        before = None
+    if problem == before:
+        return
+    key, why = problem
+    given = [o for o in overrides if key.startswith(o.split("=", 1)[0].strip()) or
+             o.split("=", 1)[0].strip().startswith(key)] or overrides
+    raise ReportError(f"The report section of {cfg_path} is invalid: {key} (from --set "
+                      f"{', '.join(repr(o) for o in given)}): {why}")
 
 
 def _override_report(section: dict[str, Any], overrides: list[str]) -> dict[str, Any]:

@@ -5,12 +5,14 @@ tau = t sqrt(g/a)) against a measured one (mpsframe/report/front.py)."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 from mpsframe import references
 from mpsframe.report.build import make_report
+from mpsframe.report.rundir import ReportError
 from mpsframe.report.front import Column, compare_front, compare_wall_height, front_at_depth, front_position, \
     wall_height
 
@@ -168,10 +170,22 @@ def test_front_not_asked_for_or_not_scorable(tmp_path, run_dir_writer, snapshot_
     run = make_collapse_run(tmp_path, run_dir_writer, snapshot_writer, T_reached=1.0, report={})
     plain = make_report(run, tmp_path / "rep", log=lambda m: None)
     assert plain.front is None and not (tmp_path / "rep" / "front.png").exists()
-    # a 3D run: a note, no front
+    # asked for by --set where it cannot be scored (a 3D run, an unknown front): refused, as
+    # check refuses it in a scene file; these printed a note and exited 0
+    asked = [(run3d, f"report.front={{reference: {MM}}}", "report.front (from --set"),
+             (run, f"report.front.reference={MM}_nope", "report.front.reference (from --set"),
+             (run, "report.front.height_reference=nope", "report.front.height_reference (from --set")]
+    for run_dir, change, named in asked:
+        with pytest.raises(ReportError, match=re.escape(named)):
+            make_report(run_dir, tmp_path / "rep3", log=lambda m: None,
+                        overrides=[change] if run_dir is run3d else [f"report.front={{reference: {MM}}}", change])
+    # in the run's own config (a data set renamed since the run): a note, the rest is written
+    stale = make_collapse_run(tmp_path / "stale", run_dir_writer, snapshot_writer, T_reached=1.0,
+                              report={"front": {"reference": "martin_moyce_1952:front_renamed"}})
     logged = []
-    three = make_report(run3d, tmp_path / "rep3", log=logged.append, overrides=[f"report.front={{reference: {MM}}}"])
-    assert three.front is None and any("report.front is scored for a 2D run" in m for m in logged)
+    kept = make_report(stale, tmp_path / "rep4", log=logged.append, overrides=["report.arrival_tolerance_s=0.2"])
+    assert kept.front is None and any("no front was scored" in m for m in logged)
+    assert (tmp_path / "rep4" / "metrics.md").is_file()
 
 
 def layered_snapshot(Z: float, Z_body: float) -> dict:
