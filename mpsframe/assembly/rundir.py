@@ -25,6 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from mpsframe.atomic_files import open_atomic, write_text_atomic
+from mpsframe.processes import is_mpsframe_process
 
 CONFIG_FILE = "config.resolved.yaml"
 GAUGES_FILE = "gauges.csv"
@@ -71,6 +72,16 @@ def check_run_dir(path: Path, overwrite: bool = False) -> None:
         raise RunDirError(
             f"--overwrite refused: {path} is not empty and holds no {CONFIG_FILE}, so it does not "
             "look like a previous run directory; choose another --out."
+        )
+    try:
+        previous = read_summary(path)
+    except (OSError, ValueError):
+        previous = None
+    if isinstance(previous, dict) and previous.get("status") == "running" and is_mpsframe_process(previous.get("pid")):
+        raise RunDirError(
+            f"--overwrite refused: {path} is the run directory of a run still going (process "
+            f"{previous['pid']}); replacing it would delete the files that run is writing. Stop it first "
+            "(Ctrl-C or SIGTERM saves its state) or choose another --out."
         )
 
 

@@ -47,6 +47,27 @@ def test_overwrite_replaces_a_previous_run(tmp_path):
     assert new.is_dir() and list(new.iterdir()) == []
 
 
+def test_overwrite_refuses_the_directory_of_a_run_still_going(tmp_path):
+    """--overwrite deleted the files of a run that was still writing them (it then failed
+    on its own missing files); the pid in summary.json tells a live run from a killed one."""
+    import subprocess
+    import sys
+
+    old = rundir.create_run_dir(tmp_path / "r")
+    rundir.write_config(old, "scene: {}\n")
+    going = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "mpsframe"])
+    try:
+        rundir.write_summary(old, {"status": "running", "pid": going.pid})
+        with pytest.raises(rundir.RunDirError, match=f"a run still going \\(process {going.pid}\\)"):
+            rundir.create_run_dir(old, overwrite=True)
+        assert (old / rundir.CONFIG_FILE).is_file()
+    finally:
+        going.kill()
+        going.wait()
+    assert rundir.create_run_dir(old, overwrite=True) == old  # killed: replaced
+    assert list(old.iterdir()) == []
+
+
 def test_summary_is_atomic_strict_json(tmp_path):
     rundir.write_summary(tmp_path, {"a": math.nan, "b": np.float64(1.5), "c": [np.int64(2), math.inf], "d": {"e": None}})
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]  # no .tmp left behind
