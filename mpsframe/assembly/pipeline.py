@@ -494,8 +494,11 @@ def _assemble_phases(sim: Simulation) -> list[Phase]:
             sim.removed += int((~inside).sum())
         elif out:
             pos = ", ".join(f"{c:.4g}" for c in st["x"][first])
+            hint = _long_step_hint(dt, ctx.gravity, ctx.l0) or (
+                "; a splash over the walls or out of an open end can be let go with scene.domain.remove_outside: "
+                "true (the summary counts what it removes), or the domain made larger")
             raise StepFailure("correct", f"{out} fluid particle(s) left the domain (particle {first} at ({pos}) m)"
-                                         f"{_long_step_hint(dt, ctx.gravity, ctx.l0)}")
+                                         f"{hint}")
 
     phases.append(Phase("guards", guards, ("x", "v")))
     return phases

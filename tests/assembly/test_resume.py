@@ -178,6 +178,7 @@ def test_a_failed_run_continues_only_with_a_change(mps, tmp_path):
     out = tmp_path / "run"
     failed = _run(scene, out)
     assert failed["status"] == "failed" and "left the domain" in failed["message"]
+    assert "can be let go with scene.domain.remove_outside: true" in failed["message"]  # the way on, named
     with pytest.raises(ResumeError, match="remove_outside"):
         load_resume_point(out)
     change = "scene.domain.remove_outside=true"

@@ -115,7 +115,7 @@ def test_a_step_too_long_to_resolve_a_fall_from_rest_is_named_as_the_cause(tmp_p
     assert cli.main(["run", str(scene), "--out", str(tmp_path / "run"), "--no-progress"]) == 3
     err = " ".join(capsys.readouterr().err.split())
     assert "left the domain" in err and "this step of dt = 1 s lets a particle fall g dt^2/2 = 4.9 m" in err, err
-    assert "give a smaller numerics.dt" in err
+    assert "give a smaller numerics.dt" in err and "remove_outside" not in err  # not the way on here
     scene = mps.write_scene(tmp_path / "short.yaml", mps.tiny_scene_dict())  # the tiny tank's own 2 ms: no hint
     assert cli.main(["run", str(scene), "--out", str(tmp_path / "run2"), "--no-progress"]) == 0
 
