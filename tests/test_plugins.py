@@ -79,16 +79,20 @@ def test_a_plugin_that_exits_at_import_is_a_config_error(tmp_path, capsys, mps):
     ("wide", "return 1.0 if r <= 2.0 * re else 0.0", "gives W(1 re) = 1, where a weight vanishes at re and beyond"),
     ("rising", "return r / re if r < re else 0.0", "where a weight does not increase with r"),
     ("negative", "return -1.0 if r < re else 0.0", "where a weight is finite and non-negative"),
+    # a weight left uncompiled passed the checks above in Python, then the build's numba
+    # call failed on it: a traceback
+    ("python", "return 1.0 - r / re if r < re else 0.0", "built function weight, not a numba function"),
 ])
 def test_a_plugin_kernel_that_is_no_mps_weight_is_refused(tmp_path, capsys, mps, name, body, needle):
     """n0, lambda and every operator assume a weight that is non-negative, non-increasing
     and zero from re on; a plugin's that is not ran on as if it were."""
+    compiled = "" if name == "python" else "@njit(KERNEL_SIGNATURE)\n"
     (tmp_path / "odd_kernel.py").write_text(
         "from numba import njit\n"
         "from mpsframe.core.signatures import KERNEL_SIGNATURE\n"
         "from mpsframe.stages.base import Stage\n"
         "from mpsframe.stages.registry import register\n\n\n"
-        f"@njit(KERNEL_SIGNATURE)\ndef weight(r, re):\n    {body}\n\n\n"
+        f"{compiled}def weight(r, re):\n    {body}\n\n\n"
         f"@register\nclass Odd(Stage):\n"
         f"    kind = 'kernel'\n    name = 'odd_{name}'\n\n"
         "    def build(self, ctx):\n        return weight\n")

@@ -27,7 +27,7 @@ from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.base import Stage
-from mpsframe.stages.kernel.properties import weight_problem
+from mpsframe.stages.kernel.properties import compiled_problem, weight_problem
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 
 
@@ -148,7 +148,8 @@ def _check_the_kernel(kernel: Stage, cfg: Config, lines: LineMap, source: str) -
     where = format_location(("numerics", "stages", "kernel"), lines, source)
     named = f"the kernel '{kernel.name}' ({REGISTRIES['kernel'].origin_of(kernel.name)})"
     try:
-        problem = weight_problem(kernel.build(ctx), max(ctx.re_n, ctx.re_grad, ctx.re_lap))
+        weight = kernel.build(ctx)
+        problem = compiled_problem(weight) or weight_problem(weight, max(ctx.re_n, ctx.re_grad, ctx.re_lap))
     except Exception as exc:  # a plugin's build or weight that raises
         raise ConfigError(f"invalid config: {where}: {named} failed: {type(exc).__name__}: {exc}.") from None
     if problem:

@@ -11,6 +11,18 @@ from typing import Callable
 SAMPLES = 400  # radii sampled on (0, re)
 
 
+def compiled_problem(weight: Callable[[float, float], float]) -> str | None:
+    """Why ``weight`` cannot be handed to the numba core (it is not an @njit function), or
+    None when it can: the operators take the weight as a compiled argument."""
+    from numba.core.dispatcher import Dispatcher
+
+    if isinstance(weight, Dispatcher):
+        return None
+    return (f"built {type(weight).__name__} {getattr(weight, '__name__', '')!s}, not a numba function: a kernel's "
+            "build returns its weight compiled with @njit(KERNEL_SIGNATURE) (mpsframe.core.signatures), which "
+            "the numba operators call; see plugins/wendland_kernel.py")
+
+
 def weight_problem(weight: Callable[[float, float], float], re: float) -> str | None:
     """Why ``weight(r, re)`` (r, re in m) is not an MPS kernel, or None when it is."""
     radii = [re * (k + 1) / (SAMPLES + 1) for k in range(SAMPLES)]
