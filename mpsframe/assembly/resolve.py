@@ -23,6 +23,7 @@ from mpsframe.config.loader import LineMap, explain_validation_error, format_loc
 from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.geometry.lattice import layers_held
+from mpsframe.geometry.sdf import solid_bounds
 from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
@@ -156,6 +157,22 @@ def _check_the_kernel(kernel: Stage, cfg: Config, lines: LineMap, source: str) -
         raise ConfigError(f"invalid config: {where}: {named} {problem}.")
 
 
+def _check_solids_reach_the_domain(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a solid that lies wholly beyond the domain and its wall layers (a
+    position in mm for m, a sign slip): it would build no wall particle and the water
+    would run where the wall was meant to stand."""
+    n, domain = cfg.numerics, cfg.scene.domain
+    margin = (n.wall_layers + n.dummy_layers) * n.l0  # the lattice's reach beyond the domain
+    for k, solid in enumerate(cfg.scene.solids):
+        lo, hi = solid_bounds(solid, cfg.scene.dimension)
+        for c, (a, b, d_lo, d_hi) in enumerate(zip(lo, hi, domain.min, domain.max)):
+            if b <= d_lo - margin or a >= d_hi + margin:
+                raise ConfigError(
+                    f"invalid config: {format_location(('scene', 'solids', k), lines, source)}: the {solid.type} "
+                    f"spans [{a:g}, {b:g}] m along {'xyz'[c]}, wholly beyond the domain [{d_lo:g}, {d_hi:g}] and its "
+                    f"{margin:g} m of wall layers, so it would build no wall particle (the coordinates are in m).")
+
+
 def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError where no fluid box holds a lattice site at l0 and no inflow feeds the
     scene (a depth typed in mm for m, or an l0 larger than the water): the run would step
@@ -251,6 +268,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
     _check_outputs_write_apart(cfg, sinks, lines, source)
+    _check_solids_reach_the_domain(cfg, lines, source)
     _check_the_lattice_holds_fluid(cfg, lines, source)
     _check_lattice_fits(cfg, lines, source)  # first: the inflows' check builds their lattice
     _check_inflows_fit(cfg, lines, source)

@@ -122,6 +122,50 @@ def _(solid: DifferenceSolid, p):
     return d
 
 
+@singledispatch
+def solid_bounds(solid, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (m) of a box that holds ``solid`` (±inf where it is
+    unbounded: a tank's outside, a bed profile's flat ends and underside)."""
+    raise TypeError(f"no bounds for solid {type(solid).__name__}")
+
+
+@solid_bounds.register
+def _(solid: BoxSolid, dim):
+    return np.asarray(solid.min, float), np.asarray(solid.max, float)
+
+
+@solid_bounds.register
+def _(solid: TankSolid, dim):  # the walls around the tank's inside reach everywhere outside it
+    return np.full(dim, -np.inf), np.full(dim, np.inf)
+
+
+@solid_bounds.register
+def _(solid: BedProfileSolid, dim):
+    top = max(z for _, z in solid.points)
+    return np.array([-np.inf, -np.inf]), np.array([np.inf, top])
+
+
+@solid_bounds.register
+def _(solid: ExtrusionSolid, dim):
+    a, b, w = _PLANE_AXES[solid.axis]
+    poly = np.asarray(solid.polygon, float)
+    lo, hi = np.empty(3), np.empty(3)
+    lo[[a, b]], hi[[a, b]] = poly.min(axis=0), poly.max(axis=0)
+    lo[w], hi[w] = solid.range
+    return lo, hi
+
+
+@solid_bounds.register
+def _(solid: UnionSolid, dim):
+    corners = [solid_bounds(s, dim) for s in solid.parts]
+    return np.min([c[0] for c in corners], axis=0), np.max([c[1] for c in corners], axis=0)
+
+
+@solid_bounds.register
+def _(solid: DifferenceSolid, dim):
+    return solid_bounds(solid.base, dim)
+
+
 def scene_distance(solids, p: np.ndarray) -> np.ndarray:
     """Distance to the union of all solids of a scene (+inf when there are none)."""
     if not solids:

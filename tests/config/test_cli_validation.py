@@ -64,6 +64,14 @@ BAD_VALUES = [
     # 0.5 m typed as 0.005 m: no lattice layer at l0 = 0.05 m, a run of walls alone before
     ("fluid_thinner_than_l0", {"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.005]}]}},
      "scene.fluid (bad.yaml, line", True),
+    # an obstacle typed in mm (a sill at 200..300): it built no wall particle, and the run went on without it
+    ("solid_beyond_the_domain", {"scene": {"solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+                                                      {"type": "box", "min": [200.0, 0.0], "max": [300.0, 50.0]}]}},
+     "the box spans [200, 300] m along x, wholly beyond the domain [0, 0.5]", True),
+    ("solid_part_below_the_domain", {"scene": {"solids": [
+        {"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+        {"type": "union", "parts": [{"type": "box", "min": [0.1, -3.0], "max": [0.2, -2.0]}]}]}},
+     "scene.solids.1 (bad.yaml, line", True),
     # a comma split the gauges.csv header and the ROS 2 label into one column too many
     ("gauge_name_with_a_comma", {"scene": {"gauges": [{"name": "P1,P2", "position": [0.2]}]}},
      "scene.gauges.0.name (bad.yaml, line", True),

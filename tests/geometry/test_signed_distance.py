@@ -10,7 +10,7 @@ import pytest
 from pydantic import TypeAdapter
 
 from mpsframe.config.models import Solid
-from mpsframe.geometry.sdf import scene_distance, signed_distance
+from mpsframe.geometry.sdf import scene_distance, signed_distance, solid_bounds
 
 SOLID = TypeAdapter(Solid)
 
@@ -146,3 +146,28 @@ def test_scene_distance_union_of_solids_and_empty():
     p = np.array([[0.5, 0.5], [2.0, 0.5], [2.0, -0.5]])
     assert np.allclose(scene_distance(solids, p), [-0.5, 0.5, -0.5])
     assert np.all(np.isinf(scene_distance([], p)))
+
+
+@pytest.mark.parametrize("spec, dim", [
+    ({"type": "box", "min": [0.2, 0.1], "max": [0.5, 0.3]}, 2),
+    ({"type": "tank", "min": [0.0, 0.0], "max": [1.0, 0.5]}, 2),
+    ({"type": "bed_profile", "points": [[0.0, 0.1], [0.4, 0.3], [1.0, 0.0]]}, 2),
+    ({"type": "extrusion", "axis": "y", "polygon": [[0.1, 0.0], [0.6, 0.0], [0.3, 0.4]], "range": [0.2, 0.7]}, 3),
+    ({"type": "union", "parts": [{"type": "box", "min": [0.0, 0.0, 0.0], "max": [0.2, 0.2, 0.2]},
+                                 {"type": "box", "min": [0.5, 0.6, 0.1], "max": [0.9, 0.8, 0.3]}]}, 3),
+    ({"type": "difference", "base": {"type": "box", "min": [0.1, 0.1], "max": [0.9, 0.7]},
+      "subtract": [{"type": "box", "min": [0.3, 0.3], "max": [0.5, 0.9]}]}, 2),
+])
+def test_solid_bounds_hold_every_point_inside_the_solid(spec, dim):
+    """The box resolve uses to refuse a solid wholly beyond the domain: every point of the
+    solid (signed distance <= 0) lies in it, and for the bounded solids it is tight."""
+    solid = SOLID.validate_python(spec)
+    lo, hi = solid_bounds(solid, dim)
+    pts = np.random.default_rng(1).uniform(-0.5, 1.5, size=(200_000, dim))
+    inside = signed_distance(solid, pts) <= 0
+    assert inside.any()
+    assert np.all((pts[inside] >= lo) & (pts[inside] <= hi))
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    if finite.any():  # tight: the solid reaches within 0.05 m of each finite face
+        assert np.all(pts[inside].min(axis=0)[finite] < lo[finite] + 0.05)
+        assert np.all(pts[inside].max(axis=0)[finite] > hi[finite] - 0.05)
