@@ -22,7 +22,7 @@ from mpsframe.config import ConfigError, load_config
 from mpsframe.config.loader import LineMap, explain_validation_error, format_location
 from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
-from mpsframe.geometry.lattice import layers_held
+from mpsframe.geometry.lattice import any_site_outside_solids, layers_held
 from mpsframe.geometry.sdf import solid_bounds
 from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
@@ -190,6 +190,23 @@ def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> 
     )
 
 
+def _check_the_fluid_stands_outside_solids(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where every lattice site of every fluid box lies inside a solid (a box
+    placed in the wall, the reservoir's coordinates swapped with the obstacle's): the
+    build takes the fluid out of solids, and the run would step its walls alone."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if scene.inflows or not scene.fluid:
+        return
+    if any(any_site_outside_solids(scene.solids, b.min, b.max, l0) for b in scene.fluid):
+        return
+    raise ConfigError(
+        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: every lattice site of the fluid "
+        f"box{'es' if len(scene.fluid) > 1 else ''} lies inside scene.solids, where the build takes the fluid out, "
+        "so the run would have no water. Move the fluid out of the solids (the coordinates are in m) or the solid "
+        "off the water."
+    )
+
+
 def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError where an output's file or folder lies outside the run directory, or
     where two outputs (one the run adds on its own included), or an output and the run's
@@ -270,6 +287,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
     _check_outputs_write_apart(cfg, sinks, lines, source)
     _check_solids_reach_the_domain(cfg, lines, source)
     _check_the_lattice_holds_fluid(cfg, lines, source)
+    _check_the_fluid_stands_outside_solids(cfg, lines, source)
     _check_lattice_fits(cfg, lines, source)  # first: the inflows' check builds their lattice
     _check_inflows_fit(cfg, lines, source)
     if cfg.numerics.laplacian != "standard" and stages["solver"].requires_symmetric:

@@ -66,11 +66,43 @@ def _axis_points(lo: float, hi: float, l0: float) -> np.ndarray:
 def block_layers(lo, hi, l0: float) -> list[int]:
     """Lattice layers of spacing ``l0`` (m) that a box [lo, hi) holds along each axis: the
     lattice centres (k + 1/2) l0 inside it (half-open, as :func:`build_particles` fills)."""
+    return [len(c) for c in block_sites(lo, hi, l0)]
+
+
+def block_sites(lo, hi, l0: float) -> list[np.ndarray]:
+    """The lattice centres (k + 1/2) l0 (m) along each axis that a box [lo, hi) holds, as
+    :func:`build_particles` fills it (whole layers)."""
     out = []
     for a, b in zip(lo, hi):
         c = _axis_points(a, b, l0)
-        out.append(int(np.count_nonzero((c >= a - TIE * l0) & (c < b - TIE * l0))))
+        out.append(c[(c >= a - TIE * l0) & (c < b - TIE * l0)])
     return out
+
+
+def any_site_outside_solids(solids, lo, hi, l0: float, sample: int = 20_000, chunk: int = 1_000_000) -> bool:
+    """Whether a lattice site of the box [lo, hi) lies outside every solid, where
+    :func:`build_particles` can put fluid.  A random sample of the box's sites first
+    (fast for the millions of a reservoir); all of them, in chunks, only where no sampled
+    site is outside."""
+    axes = block_sites(lo, hi, l0)
+    total = int(np.prod([len(a) for a in axes]))
+    if total == 0:
+        return False
+    if not solids:
+        return True
+    rng = np.random.default_rng(0)
+    picked = np.stack([a[rng.integers(0, len(a), min(sample, total))] for a in axes], axis=1)
+    if np.any(snap_ties(scene_distance(solids, picked), l0) > 0):
+        return True
+    rest = [a for a in axes[1:]]
+    per_slab = int(np.prod([len(a) for a in rest])) if rest else 1
+    step = max(1, chunk // max(per_slab, 1))
+    for s in range(0, len(axes[0]), step):
+        grids = np.meshgrid(axes[0][s:s + step], *rest, indexing="ij")
+        p = np.stack([g.ravel() for g in grids], axis=1)
+        if np.any(snap_ties(scene_distance(solids, p), l0) > 0):
+            return True
+    return False
 
 
 def top_layer(hi: float, l0: float) -> tuple[float, float]:

@@ -72,6 +72,10 @@ BAD_VALUES = [
         {"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
         {"type": "union", "parts": [{"type": "box", "min": [0.1, -3.0], "max": [0.2, -2.0]}]}]}},
      "scene.solids.1 (bad.yaml, line", True),
+    # the water placed in the obstacle: the build took it all out, and the run stepped its walls alone
+    ("fluid_inside_a_solid", {"scene": {"solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+                                                   {"type": "box", "min": [0.0, 0.0], "max": [0.5, 0.6]}]}},
+     "every lattice site of the fluid box lies inside scene.solids", True),
     # a comma split the gauges.csv header and the ROS 2 label into one column too many
     ("gauge_name_with_a_comma", {"scene": {"gauges": [{"name": "P1,P2", "position": [0.2]}]}},
      "scene.gauges.0.name (bad.yaml, line", True),

@@ -240,3 +240,20 @@ def test_fluid_is_not_filled_into_a_gate():
 
 def test_a_scene_without_gates_carries_no_gate_field():
     assert build_particles(scene(2, fluid=[([0.0, 0.0], [0.4, 0.3])], **GATE_TANK), L0, 2, 0).gate is None
+
+
+@pytest.mark.parametrize("top, fluid_expected", [(0.6, 0), (0.45, 1)])
+def test_the_check_for_fluid_outside_solids_agrees_with_the_build(top, fluid_expected):
+    """resolve's refusal of water wholly inside solids samples the box's sites; where one
+    lattice row is left (a solid top at 0.45 m under water to 0.5 m) it finds it as the
+    build does."""
+    from mpsframe.geometry.lattice import any_site_outside_solids
+
+    scene = Scene.model_validate({
+        "dimension": 2, "domain": {"min": [0.0, 0.0], "max": [0.5, 1.0]},
+        "fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.5]}],
+        "solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+                   {"type": "box", "min": [0.0, 0.0], "max": [0.5, top]}]})
+    built = build_particles(scene, 0.05, 2, 0)
+    assert bool(np.count_nonzero(built.type == FLUID)) == bool(fluid_expected)
+    assert any_site_outside_solids(scene.solids, scene.fluid[0].min, scene.fluid[0].max, 0.05, sample=3) == bool(fluid_expected)
