@@ -88,6 +88,29 @@ def _positive_or_zero(text: str) -> float:
     return v
 
 
+def _whole(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, not {text!r}") from None
+
+
+def _depth(text: str) -> int:
+    v = _whole(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError("must be a whole number >= 1 (messages kept per topic)")
+    return v
+
+
+def _domain_id(text: str) -> int:
+    from mpsframe.sinks.ros_messages import DOMAIN_ID_MAX
+
+    v = _whole(text)
+    if not 0 <= v <= DOMAIN_ID_MAX:
+        raise argparse.ArgumentTypeError(f"must be a ROS 2 domain id, a whole number from 0 to {DOMAIN_ID_MAX}")
+    return v
+
+
 def register_commands(subparsers) -> None:
     """Add ``replay`` and ``export`` to an ``add_subparsers()`` object."""
     p = subparsers.add_parser(
@@ -105,8 +128,8 @@ def register_commands(subparsers) -> None:
                    help="seconds between creating the publishers and the first message (discovery)")
     p.add_argument("--wait-subscribers", type=_positive_or_zero, default=0.0, metavar="S",
                    help="first wait up to S seconds for a subscriber on every topic")
-    p.add_argument("--depth", type=int, default=None, help="KEEP_LAST depth for every topic")
-    p.add_argument("--domain-id", type=int, default=None, help="ROS domain id (default: ROS_DOMAIN_ID)")
+    p.add_argument("--depth", type=_depth, default=None, help="KEEP_LAST depth for every topic")
+    p.add_argument("--domain-id", type=_domain_id, default=None, help="ROS domain id (default: ROS_DOMAIN_ID)")
     p.set_defaults(func=cmd_replay, command="replay")
 
     e = subparsers.add_parser(

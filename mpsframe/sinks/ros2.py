@@ -39,6 +39,23 @@ INSTALL_HINT = "install the ROS 2 extra: pip install -e '.[ros]'"
 _ROS_MODULES = ("rclpy", "std_msgs.msg", "sensor_msgs.msg", "rosgraph_msgs.msg", "builtin_interfaces.msg")
 
 
+def domain_id_from_environment() -> int | None:
+    """``ROS_DOMAIN_ID`` as a domain id (None where it is unset or empty, rclpy's default);
+    ValueError naming the variable where it is no id from 0 to DOMAIN_ID_MAX (rclpy failed
+    on it deep in Fast DDS, or printed port errors)."""
+    text = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    if not text:
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= rm.DOMAIN_ID_MAX:
+        raise ValueError(f"ROS_DOMAIN_ID={text!r} in the environment is not a ROS 2 domain id (a whole number from 0 "
+                         f"to {rm.DOMAIN_ID_MAX}); set another, or give the ros2 output's domain_id (replay: --domain-id)")
+    return value
+
+
 def ros_unavailable_reason() -> str | None:
     """Why rclpy cannot be used here (None when it can).  Safe to call anywhere: it
     checks ``RMW_IMPLEMENTATION`` before anything imports rclpy."""
@@ -88,6 +105,8 @@ class RosContext:
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
+        if domain_id is None:
+            domain_id = domain_id_from_environment()
         self.context = Context()
         args = ["--ros-args", *ros_args] if ros_args else None
         rclpy.init(args=args, context=self.context, domain_id=domain_id,
@@ -131,7 +150,7 @@ class Ros2Params(rm.TopicParams):
 
     node_name: str = Field("mpsframe", description="ROS 2 node name (letters, digits and '_', not starting with a digit)")
     qos: rm.TopicQos = Field(default_factory=rm.TopicQos, description="per-topic QoS")
-    domain_id: int | None = Field(None, ge=0, le=232, description="null: ROS_DOMAIN_ID from the environment")
+    domain_id: int | None = Field(None, ge=0, le=rm.DOMAIN_ID_MAX, description="null: ROS_DOMAIN_ID from the environment")
     ros_args: list[str] = Field(
         default_factory=lambda: ["--disable-external-lib-logs"],
         description="extra --ros-args (default: no rcl log file)",

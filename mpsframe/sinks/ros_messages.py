@@ -56,6 +56,8 @@ POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
 FLOAT32_MULTI_ARRAY = "std_msgs/msg/Float32MultiArray"
 CLOCK = "rosgraph_msgs/msg/Clock"
 # one part of a ROS 2 name (a node, or a topic between its slashes)
+# ROS 2's largest domain id: Fast DDS puts the id into its UDP port numbers (7400 + 250 id + ...)
+DOMAIN_ID_MAX = 232
 ROS_NAME_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 # sensor_msgs/PointField datatype codes
