@@ -200,9 +200,9 @@ def cmd_info(args) -> int:
 def cmd_schema(args) -> int:
     import json
 
-    from mpsframe.config.models import Config
+    from mpsframe.config.schema import scene_file_schema
 
-    print(json.dumps(Config.model_json_schema(), indent=2))
+    print(json.dumps(scene_file_schema(), indent=2))
     return EXIT_OK
 
 
