@@ -100,13 +100,13 @@ def cmd_run(args) -> int:
 
 
 def _note_lattice(res) -> None:
-    """Say which fluid boxes the lattice fills short or over (whole layers of l0), and
-    which solid faces it moves to a cell face."""
-    from mpsframe.assembly.inspect import fill_lines, snap_lines
+    """Say which fluid boxes the lattice fills short or over (whole layers of l0), which
+    solid faces it moves to a cell face, and which output cuts every step short."""
+    from mpsframe.assembly.inspect import fill_lines, landing_lines, snap_lines
 
     scene, l0 = res.config.scene, res.config.numerics.l0
-    for line in fill_lines(scene, l0) + snap_lines(scene, l0):
-        if line.split(None, 1)[1].startswith(("fluid[", "solids[")):
+    for line in fill_lines(scene, l0) + snap_lines(scene, l0) + landing_lines(res):
+        if line.split(None, 1)[1].startswith(("fluid[", "solids[", "outputs.", "the ")):
             print("mpsframe: note: " + line.split(None, 1)[1], file=sys.stderr)
 
 

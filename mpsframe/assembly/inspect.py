@@ -26,6 +26,7 @@ from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import (axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer,
                                        window_sum_range)
 from mpsframe.geometry.sections import SectionGeometry
+from mpsframe.sinks.base import ScheduleClock
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 from mpsframe.stages.solver.numba_kernels import keeps_to_one_thread
@@ -47,6 +48,26 @@ def schedule_text(params: BaseModel, default_every_s: float) -> str:
         if v is not None:
             return f"every {v:g} {unit}"
     return f"every {default_every_s:g} s of simulated time (run.gauge_interval)"
+
+
+def landing_lines(res: Resolved) -> list[str]:
+    """A line for each output whose interval of simulated time is shorter than
+    numerics.dt: the run lands on each of its times (its samples are exact), so that
+    interval becomes the longest step, and the run takes that many more steps."""
+    cfg = res.config
+    dt, span = cfg.numerics.dt, cfg.run.end_time - cfg.run.start_time
+    implied = implied_sinks(cfg, res.sinks)
+    named = ([(f"the {s.name} output the run adds for scene.{IMPLIED_FOR[s.name]} (run.gauge_interval)", s) for s in implied]
+             + [(f"outputs.{k} ('{s.name}')", s) for k, s in enumerate(res.sinks)])
+    lines = []
+    for who, sink in named:
+        every = ScheduleClock(sink.params, default_every_s=cfg.run.gauge_interval).every_s
+        if every is not None and every < dt * (1.0 - 1e-9):
+            lines.append(f"landing    {who} every {every:g} s is shorter than numerics.dt = {dt:g} s: the run lands "
+                         f"on each of its times, so no step is longer than {every:g} s (about {span / every:.3g} "
+                         f"steps where {span / dt:.3g} would do); give it an interval of at least dt, or "
+                         "every_steps: 1 for a sample every step")
+    return lines
 
 
 # -- check ---------------------------------------------------------------------------------------------
@@ -203,6 +224,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
                           sim.state["x"][sim.state["type"] == FLUID])
     lines += fill_lines(sc, l0)
     lines += snap_lines(sc, l0)
+    lines += landing_lines(res)
     lines.append("")
     lines.append("stages")
     for kind in STAGE_KINDS:

@@ -137,3 +137,28 @@ def test_the_viscous_limit_cuts_dt_and_check_says_so(tmp_path, mps):
     water = resolve_file(mps.write_scene(tmp_path / "water.yaml", mps.tiny_scene_dict()))
     assert "viscous limit" not in check_report(water, build_simulation(water))
     assert build_simulation(water).choose_dt() == DT
+
+
+def test_an_output_interval_under_dt_is_named_with_the_steps_it_costs(tmp_path, mps, capsys):
+    """run.gauge_interval = 1e-4 s beside dt = 2 ms: the run lands on every gauge time, so
+    every step is 0.1 ms, 20 times the steps, and neither check nor run said why."""
+    from mpsframe import cli
+    from mpsframe.assembly.inspect import landing_lines
+
+    scene = mps.write_scene(tmp_path / "fine.yaml", mps.tiny_scene_dict(
+        run={"end_time": 0.01, "gauge_interval": 1e-4},
+        outputs=[{"type": "snapshots_npz", "every_s": 0.001}, {"type": "snapshots_npz", "every_s": 0.004,
+                                                               "directory": "slow"}]))
+    res = resolve_file(scene)
+    lines = landing_lines(res)
+    assert len(lines) == 2  # the gauges (1e-4 s) and outputs.0 (1 ms); outputs.1's 4 ms is above dt
+    assert lines[0].startswith("landing    the gauges_csv output the run adds for scene.gauges (run.gauge_interval) "
+                               "every 0.0001 s is shorter than numerics.dt = 0.002 s")
+    assert "about 100 steps where 5 would do" in lines[0]
+    assert lines[1].startswith("landing    outputs.0 ('snapshots_npz') every 0.001 s")
+    sim = build_simulation(res)
+    assert sim.choose_dt(limit=1e-4) == pytest.approx(1e-4)  # what the lines warn of
+    assert cli.main(["run", str(scene), "--out", str(tmp_path / "run"), "--no-progress", "--max-steps", "2"]) == 0
+    err = " ".join(capsys.readouterr().err.split())
+    assert "note: the gauges_csv output the run adds for scene.gauges (run.gauge_interval) every 0.0001 s" in err
+    assert landing_lines(resolve_file(mps.write_scene(tmp_path / "plain.yaml", mps.tiny_scene_dict()))) == []
