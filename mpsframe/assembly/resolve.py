@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import Any
 
+import numpy as np
 import yaml
 from pydantic import ValidationError
 
@@ -23,7 +24,7 @@ from mpsframe.config.loader import LineMap, explain_validation_error, format_loc
 from mpsframe.config.models import Config, downward_g
 from mpsframe.geometry.inflow import build_inflow_buffers
 from mpsframe.geometry.lattice import any_site_outside_solids, layers_held
-from mpsframe.geometry.sdf import solid_bounds
+from mpsframe.geometry.sdf import scene_distance, solid_bounds
 from mpsframe.registry import RegistryError, load_plugin_file
 from mpsframe.sinks.base import GAUGE_FIELDS, INFLOW_FIELDS, PROBE_FIELDS, SECTION_FIELDS, Sink
 from mpsframe.sinks.registry import SINKS
@@ -235,6 +236,24 @@ def _check_outputs_write_apart(cfg: Config, sinks: list[Sink], lines: LineMap, s
             claimed.append((parts, f"outputs.{k} ('{sink.name}')"))
 
 
+def _check_probes_reach_the_water(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a probe that stands deeper inside a solid than its radius: no fluid
+    particle can come within it, and its series would read nothing for the whole run
+    (a sensor meant flush with a wall's face, placed by the wall's far side)."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if not scene.probes or not scene.solids:
+        return
+    radius = scene.probe_radius * l0
+    depth = -scene_distance(scene.solids, np.array([p.position for p in scene.probes], float))
+    for k, (probe, d) in enumerate(zip(scene.probes, depth)):
+        if d > radius:
+            raise ConfigError(
+                f"invalid config: {format_location(('scene', 'probes', k), lines, source)}: probe '{probe.name}' at "
+                f"{list(probe.position)} stands {d:.3g} m inside a solid, deeper than its radius {radius:g} m "
+                f"(scene.probe_radius = {scene.probe_radius:g} l0), so no fluid particle can come within it; put it "
+                "on the wall's face (a sensor flush with the wall) or in the water.")
+
+
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
     scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
@@ -284,6 +303,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
                 f"the {kind} stage '{stage.name}' {problem}."
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
+    _check_probes_reach_the_water(cfg, lines, source)
     _check_outputs_write_apart(cfg, sinks, lines, source)
     _check_solids_reach_the_domain(cfg, lines, source)
     _check_the_lattice_holds_fluid(cfg, lines, source)

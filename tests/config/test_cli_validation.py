@@ -113,6 +113,11 @@ BAD_VALUES = [
     # a window under l0 can stand between two lattice columns: a 0.2 m deep column read 0 m
     ("gauge_window_under_l0", {"scene": {"gauge_window": 0.1}}, "scene.gauge_window (bad.yaml, line", True),
     ("probe_radius_under_l0", {"scene": {"probe_radius": 0.5}}, "scene.probe_radius (bad.yaml, line", True),
+    # a sensor meant on a wall's face, placed by its far side: its series read nothing for the whole run
+    ("probe_deep_in_a_solid", {"scene": {"solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+                                                    {"type": "box", "min": [0.1, 0.0], "max": [0.4, 0.4]}],
+                                         "probes": [{"name": "p", "position": [0.25, 0.2]}]}},
+     "probe 'p' at [0.25, 0.2] stands 0.15 m inside a solid, deeper than its radius 0.1 m", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},
