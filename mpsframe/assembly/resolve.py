@@ -254,6 +254,28 @@ def _check_probes_reach_the_water(cfg: Config, lines: LineMap, source: str) -> N
                 "on the wall's face (a sensor flush with the wall) or in the water.")
 
 
+def _check_gauges_see_the_water(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a gauge whose window is solid over the whole height of the domain
+    (a gauge set inside a building, or in another frame's coordinates): no fluid can
+    stand in it, and its depth would read 0 for the whole run."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if not scene.gauges or not scene.solids:
+        return
+    w = scene.gauge_window * l0
+    plan_axes = scene.dimension - 1
+    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
+    heights = np.arange(scene.domain.min[-1] + 0.25 * l0, scene.domain.max[-1], 0.5 * l0)
+    for k, gauge in enumerate(scene.gauges):
+        plan = np.asarray(gauge.position, float) + offsets
+        points = np.column_stack([np.repeat(plan, len(heights), axis=0), np.tile(heights, len(plan))])
+        if np.all(scene_distance(scene.solids, points) <= 0):
+            raise ConfigError(
+                f"invalid config: {format_location(('scene', 'gauges', k), lines, source)}: gauge '{gauge.name}' at "
+                f"{list(gauge.position)} stands inside the solids over the domain's whole height, across its "
+                f"window of {w:g} m, so no water can stand there and its depth would read 0 for the whole run; "
+                "check its coordinates (m, in the scene's frame).")
+
+
 def _check_series_sinks_have_sites(cfg: Config, sinks: list[Sink], lines: LineMap, source: str) -> None:
     """ConfigError for an output that would write only gauge (section, inflow) series in a
     scene without gauges (sections, probes, inflows), or a ``gauge_velocity``,
@@ -304,6 +326,7 @@ def resolve(cfg: Config, lines: LineMap | None = None, source: str = "config", b
             )
     _check_series_sinks_have_sites(cfg, sinks, lines, source)
     _check_probes_reach_the_water(cfg, lines, source)
+    _check_gauges_see_the_water(cfg, lines, source)
     _check_outputs_write_apart(cfg, sinks, lines, source)
     _check_solids_reach_the_domain(cfg, lines, source)
     _check_the_lattice_holds_fluid(cfg, lines, source)

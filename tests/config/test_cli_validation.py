@@ -118,6 +118,10 @@ BAD_VALUES = [
                                                     {"type": "box", "min": [0.1, 0.0], "max": [0.4, 0.4]}],
                                          "probes": [{"name": "p", "position": [0.25, 0.2]}]}},
      "probe 'p' at [0.25, 0.2] stands 0.15 m inside a solid, deeper than its radius 0.1 m", True),
+    # a gauge set inside a pier that stands the domain's whole height: it read 0 m for the whole run
+    ("gauge_inside_a_solid", {"scene": {"solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
+                                                   {"type": "box", "min": [0.1, 0.0], "max": [0.4, 1.5]}]}},
+     "gauge 'mid' at [0.25] stands inside the solids over the domain's whole height", True),
     ("probe_wrong_dimension", {"scene": {"probes": [{"name": "p", "position": [0.1]}]}},
      "probe 'p' position has 1 coordinates; a 2D scene needs 2", True),
     ("bad_probe_reference", {"scene": {"probes": [{"name": "p", "position": [0.5, 0.1], "reference": "nope:P1"}]}},
