@@ -1,0 +1,113 @@
+"""What a scene's geometry must give before anything is built, checked on the config
+alone: every solid reaches the domain, the fluid boxes hold particles outside the solids,
+and every probe and gauge can see water.  Each refusal is one paragraph naming the key
+(a coordinate in mm for m, or in another frame, is the usual cause); ``resolve`` runs
+them with the other checks."""
+from __future__ import annotations
+
+import numpy as np
+
+from mpsframe.config import ConfigError
+from mpsframe.config.loader import LineMap, format_location
+from mpsframe.config.models import Config
+from mpsframe.geometry.lattice import any_site_outside_solids, layers_held
+from mpsframe.geometry.sdf import scene_distance, solid_bounds
+
+
+def check_scene_geometry(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for the first of the geometry's problems below, in this order."""
+    _check_solids_reach_the_domain(cfg, lines, source)
+    _check_the_lattice_holds_fluid(cfg, lines, source)
+    _check_the_fluid_stands_outside_solids(cfg, lines, source)
+    _check_probes_reach_the_water(cfg, lines, source)
+    _check_gauges_see_the_water(cfg, lines, source)
+
+
+def _check_solids_reach_the_domain(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a solid that lies wholly beyond the domain and its wall layers (a
+    position in mm for m, a sign slip): it would build no wall particle and the water
+    would run where the wall was meant to stand."""
+    n, domain = cfg.numerics, cfg.scene.domain
+    margin = (n.wall_layers + n.dummy_layers) * n.l0  # the lattice's reach beyond the domain
+    for k, solid in enumerate(cfg.scene.solids):
+        lo, hi = solid_bounds(solid, cfg.scene.dimension)
+        for c, (a, b, d_lo, d_hi) in enumerate(zip(lo, hi, domain.min, domain.max)):
+            if b <= d_lo - margin or a >= d_hi + margin:
+                raise ConfigError(
+                    f"invalid config: {format_location(('scene', 'solids', k), lines, source)}: the {solid.type} "
+                    f"spans [{a:g}, {b:g}] m along {'xyz'[c]}, wholly beyond the domain [{d_lo:g}, {d_hi:g}] and its "
+                    f"{margin:g} m of wall layers, so it would build no wall particle (the coordinates are in m).")
+
+
+def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where no fluid box holds a lattice site at l0 and no inflow feeds the
+    scene (a depth typed in mm for m, or an l0 larger than the water): the run would step
+    its walls alone."""
+    l0, fluid = cfg.numerics.l0, cfg.scene.fluid
+    if cfg.scene.inflows or not fluid or any(min(layers_held(b, l0)) > 0 for b in fluid):
+        return
+    boxes = "; ".join(f"fluid[{k}] is {' x '.join(f'{hi - lo:g}' for lo, hi in zip(b.min, b.max))} m"
+                      for k, b in enumerate(fluid))
+    raise ConfigError(
+        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: no fluid box holds a particle at "
+        f"l0 = {l0:g} m ({boxes}), so the run would have no water. The lattice puts a particle at each centre "
+        "(k + 1/2) l0 inside a box: give each box at least l0 in every extent (the coordinates are in m), or a "
+        "smaller numerics.l0."
+    )
+
+
+def _check_the_fluid_stands_outside_solids(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where every lattice site of every fluid box lies inside a solid (a box
+    placed in the wall, the reservoir's coordinates swapped with the obstacle's): the
+    build takes the fluid out of solids, and the run would step its walls alone."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if scene.inflows or not scene.fluid:
+        return
+    if any(any_site_outside_solids(scene.solids, b.min, b.max, l0) for b in scene.fluid):
+        return
+    raise ConfigError(
+        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: every lattice site of the fluid "
+        f"box{'es' if len(scene.fluid) > 1 else ''} lies inside scene.solids, where the build takes the fluid out, "
+        "so the run would have no water. Move the fluid out of the solids (the coordinates are in m) or the solid "
+        "off the water."
+    )
+
+
+def _check_probes_reach_the_water(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a probe that stands deeper inside a solid than its radius: no fluid
+    particle can come within it, and its series would read nothing for the whole run
+    (a sensor meant flush with a wall's face, placed by the wall's far side)."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if not scene.probes or not scene.solids:
+        return
+    radius = scene.probe_radius * l0
+    depth = -scene_distance(scene.solids, np.array([p.position for p in scene.probes], float))
+    for k, (probe, d) in enumerate(zip(scene.probes, depth)):
+        if d > radius:
+            raise ConfigError(
+                f"invalid config: {format_location(('scene', 'probes', k), lines, source)}: probe '{probe.name}' at "
+                f"{list(probe.position)} stands {d:.3g} m inside a solid, deeper than its radius {radius:g} m "
+                f"(scene.probe_radius = {scene.probe_radius:g} l0), so no fluid particle can come within it; put it "
+                "on the wall's face (a sensor flush with the wall) or in the water.")
+
+
+def _check_gauges_see_the_water(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a gauge whose window is solid over the whole height of the domain
+    (a gauge set inside a building, or in another frame's coordinates): no fluid can
+    stand in it, and its depth would read 0 for the whole run."""
+    scene, l0 = cfg.scene, cfg.numerics.l0
+    if not scene.gauges or not scene.solids:
+        return
+    w = scene.gauge_window * l0
+    plan_axes = scene.dimension - 1
+    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
+    heights = np.arange(scene.domain.min[-1] + 0.25 * l0, scene.domain.max[-1], 0.5 * l0)
+    for k, gauge in enumerate(scene.gauges):
+        plan = np.asarray(gauge.position, float) + offsets
+        points = np.column_stack([np.repeat(plan, len(heights), axis=0), np.tile(heights, len(plan))])
+        if np.all(scene_distance(scene.solids, points) <= 0):
+            raise ConfigError(
+                f"invalid config: {format_location(('scene', 'gauges', k), lines, source)}: gauge '{gauge.name}' at "
+                f"{list(gauge.position)} stands inside the solids over the domain's whole height, across its "
+                f"window of {w:g} m, so no water can stand there and its depth would read 0 for the whole run; "
+                "check its coordinates (m, in the scene's frame).")
