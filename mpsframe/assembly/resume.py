@@ -8,8 +8,9 @@ reads: neighbours, number densities, the free surface and the PPE are recomputed
 from x and v each step, and p is only the solver's first guess.  The walls are
 rebuilt from the config and checked against the saved ones, so a change of geometry is
 refused instead of silently continued; ``--set`` may change stages, physics, run,
-outputs and report keys but not the scene (``check_scene_kept``), and each segment of the summary lists the changes it ran with.  The continued run appends to the
-same gauge series and snapshot index, so the run directory reads as one record.
+outputs and report keys but not the scene (``check_scene_kept``), and each segment of
+the summary lists the changes it ran with.  The continued run appends to the same gauge
+series and snapshot index, so the run directory reads as one record.
 """
 from __future__ import annotations
 
@@ -100,8 +101,8 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
 # functions of t from the start): a resumed run keeps these as the stopped run had them.
 # Inside them, the guard a failed run is continued with and what only the report reads.
 KEPT_ON_RESUME = ("scene", "numerics.l0", "numerics.wall_layers", "numerics.dummy_layers")
-FREE_ON_RESUME = ("scene.domain.remove_outside", "scene.gauges.*.reference", "scene.gauges.*.velocity_reference", "scene.gauges.*.bed",
-                  "scene.probes.*.reference")
+FREE_ON_RESUME = ("scene.domain.remove_outside", "scene.gauges.*.reference", "scene.gauges.*.velocity_reference",
+                  "scene.gauges.*.bed", "scene.probes.*.reference")
 
 
 def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
@@ -124,8 +125,7 @@ def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
             "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
             "dummy_layers, and the recorded series are laid out by the scene's sites. It may change the stages, "
             "physics, run, outputs and report keys, scene.domain.remove_outside and the gauges' and probes' "
-            "reference data; start a new run ('mpsframe run') to change "
-            "the scene.")
+            "reference data; start a new run ('mpsframe run') to change the scene.")
 
 
 def _at(data: Any, dotted: str) -> Any:

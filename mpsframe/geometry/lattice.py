@@ -94,15 +94,18 @@ def any_site_outside_solids(solids, lo, hi, l0: float, sample: int = 20_000, chu
     picked = np.stack([a[rng.integers(0, len(a), min(sample, total))] for a in axes], axis=1)
     if np.any(snap_ties(scene_distance(solids, picked), l0) > 0):
         return True
-    rest = [a for a in axes[1:]]
+    return any(np.any(snap_ties(scene_distance(solids, p), l0) > 0) for p in lattice_slabs(axes, chunk))
+
+
+def lattice_slabs(axes: list[np.ndarray], chunk: int):
+    """The points (M, D) of the grid ``axes`` (the coordinates along each axis, m), a slab
+    of the first axis at a time of about ``chunk`` points: bounded memory for any grid."""
+    rest = axes[1:]
     per_slab = int(np.prod([len(a) for a in rest])) if rest else 1
     step = max(1, chunk // max(per_slab, 1))
     for s in range(0, len(axes[0]), step):
         grids = np.meshgrid(axes[0][s:s + step], *rest, indexing="ij")
-        p = np.stack([g.ravel() for g in grids], axis=1)
-        if np.any(snap_ties(scene_distance(solids, p), l0) > 0):
-            return True
-    return False
+        yield np.stack([g.ravel() for g in grids], axis=1)
 
 
 def top_layer(hi: float, l0: float) -> tuple[float, float]:
@@ -189,16 +192,10 @@ def build_particles(
     tie = TIE * l0
     xs, vs, ts, ds, gs = [], [], [], [], []
     layers = (wall_layers + dummy_layers) * l0
-    # iterate over slabs of the first axis to bound memory
-    rest = [a for a in axes[1:]]
-    per_slab = int(np.prod([len(a) for a in rest])) if rest else 1
-    step = max(1, chunk // max(per_slab, 1))
     dom_lo = np.asarray(scene.domain.min, float)
     dom_hi = np.asarray(scene.domain.max, float)
     buffers = build_inflow_buffers(scene, l0, wall_layers, dummy_layers, clearance, gravity)
-    for s in range(0, len(axes[0]), step):
-        grids = np.meshgrid(axes[0][s : s + step], *rest, indexing="ij")
-        p = np.stack([g.ravel() for g in grids], axis=1)
+    for p in lattice_slabs(axes, chunk):
         dist = snap_ties(scene_distance(scene.solids, p), l0)
         depth = -dist
         gate = np.zeros(p.shape[0], dtype=np.int16)
