@@ -17,8 +17,7 @@ from mpsframe.geometry.sdf import scene_distance, solid_bounds
 def check_scene_geometry(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError for the first of the geometry's problems below, in this order."""
     _check_solids_reach_the_domain(cfg, lines, source)
-    _check_the_lattice_holds_fluid(cfg, lines, source)
-    _check_the_fluid_stands_outside_solids(cfg, lines, source)
+    _check_the_scene_has_water(cfg, lines, source)
     _check_probes_reach_the_water(cfg, lines, source)
     _check_gauges_see_the_water(cfg, lines, source)
 
@@ -39,38 +38,27 @@ def _check_solids_reach_the_domain(cfg: Config, lines: LineMap, source: str) -> 
                     f"{margin:g} m of wall layers, so it would build no wall particle (the coordinates are in m).")
 
 
-def _check_the_lattice_holds_fluid(cfg: Config, lines: LineMap, source: str) -> None:
-    """ConfigError where no fluid box holds a lattice site at l0 and no inflow feeds the
-    scene (a depth typed in mm for m, or an l0 larger than the water): the run would step
-    its walls alone."""
+def _check_the_scene_has_water(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError where the fluid boxes would build no particle and no inflow feeds the
+    scene, so that the run would step its walls alone: no box holds a lattice site at l0
+    (a depth typed in mm for m, an l0 larger than the water), or every site lies inside
+    a solid, where the build takes the fluid out (a box placed in the wall)."""
     l0, fluid = cfg.numerics.l0, cfg.scene.fluid
-    if cfg.scene.inflows or not fluid or any(min(layers_held(b, l0)) > 0 for b in fluid):
+    if cfg.scene.inflows or not fluid:
         return
-    boxes = "; ".join(f"fluid[{k}] is {' x '.join(f'{hi - lo:g}' for lo, hi in zip(b.min, b.max))} m"
-                      for k, b in enumerate(fluid))
-    raise ConfigError(
-        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: no fluid box holds a particle at "
-        f"l0 = {l0:g} m ({boxes}), so the run would have no water. The lattice puts a particle at each centre "
-        "(k + 1/2) l0 inside a box: give each box at least l0 in every extent (the coordinates are in m), or a "
-        "smaller numerics.l0."
-    )
-
-
-def _check_the_fluid_stands_outside_solids(cfg: Config, lines: LineMap, source: str) -> None:
-    """ConfigError where every lattice site of every fluid box lies inside a solid (a box
-    placed in the wall, the reservoir's coordinates swapped with the obstacle's): the
-    build takes the fluid out of solids, and the run would step its walls alone."""
-    scene, l0 = cfg.scene, cfg.numerics.l0
-    if scene.inflows or not scene.fluid:
-        return
-    if any(any_site_outside_solids(scene.solids, b.min, b.max, l0) for b in scene.fluid):
-        return
-    raise ConfigError(
-        f"invalid config: {format_location(('scene', 'fluid'), lines, source)}: every lattice site of the fluid "
-        f"box{'es' if len(scene.fluid) > 1 else ''} lies inside scene.solids, where the build takes the fluid out, "
-        "so the run would have no water. Move the fluid out of the solids (the coordinates are in m) or the solid "
-        "off the water."
-    )
+    where = format_location(("scene", "fluid"), lines, source)
+    if not any(min(layers_held(b, l0)) > 0 for b in fluid):
+        boxes = "; ".join(f"fluid[{k}] is {' x '.join(f'{hi - lo:g}' for lo, hi in zip(b.min, b.max))} m"
+                          for k, b in enumerate(fluid))
+        raise ConfigError(
+            f"invalid config: {where}: no fluid box holds a particle at l0 = {l0:g} m ({boxes}), so the run would "
+            "have no water. The lattice puts a particle at each centre (k + 1/2) l0 inside a box: give each box at "
+            "least l0 in every extent (the coordinates are in m), or a smaller numerics.l0.")
+    if not any(any_site_outside_solids(cfg.scene.solids, b.min, b.max, l0) for b in fluid):
+        raise ConfigError(
+            f"invalid config: {where}: every lattice site of the fluid box{'es' if len(fluid) > 1 else ''} lies "
+            "inside scene.solids, where the build takes the fluid out, so the run would have no water. Move the "
+            "fluid out of the solids (the coordinates are in m) or the solid off the water.")
 
 
 def _check_probes_reach_the_water(cfg: Config, lines: LineMap, source: str) -> None:
