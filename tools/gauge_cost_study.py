@@ -30,6 +30,7 @@ from mpsframe.assembly import rundir
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.assembly.run import run_simulation
 from mpsframe.assembly.stop import StopRequest, handle_signals
+from mpsframe.config import ConfigError
 from mpsframe.report.build import make_report
 from study_output import bad_variant, finish, variants_from  # tools/study_output.py (tools run as scripts)
 
@@ -91,6 +92,16 @@ def _fmt(v, spec: str) -> str:
     return "—" if v is None else format(v, spec)
 
 
+def _has_a_measured_site(config: Path, overrides: list[str]) -> bool:
+    """Whether the scene has a gauge or probe with a measured reference (True where the
+    config does not resolve: the run says why)."""
+    try:
+        scene = resolve_file(config, overrides).config.scene
+    except ConfigError:
+        return True
+    return any(site.reference for site in [*scene.gauges, *scene.probes])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("config", type=Path)
@@ -102,10 +113,17 @@ def main(argv=None) -> int:
     ap.add_argument("--runs-dir", type=Path, default=Path("gauge_cost_runs"))
     ap.add_argument("--out", default="gauge_cost_study.json")
     args = ap.parse_args(argv)
+    if not args.l0 and not args.run:  # it wrote a JSON of no rows
+        ap.error("give --l0 (spacings to run) or --run (run directories to score), or both")
+    if not args.t_end > 0:
+        ap.error(f"--t-end must be a positive time, s (got {args.t_end:g})")
     variants = variants_from(args.variant)
     if args.l0 and bad_variant("gauge_cost_study", args.config, variants,
                                [f"numerics.l0={args.l0[0]}", f"run.end_time={args.t_end}", *args.overrides]):
         return 2
+    if not _has_a_measured_site(args.config, args.overrides):  # its rows would hold no score
+        ap.error(f"{args.config} has no gauge or probe with a measured reference (scene.gauges.K.reference, "
+                 "scene.probes.K.reference), so there is nothing to score against")
     rows = []
     stop = StopRequest()
     with handle_signals(stop):

@@ -130,3 +130,19 @@ def test_a_bad_variant_is_refused_before_the_first_run(tmp_path, mps):
     assert proc.stderr.startswith("gauge_cost_study: error: invalid config: numerics.stages.ppe_source.type")
     assert "did you mean 'ecs'?" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "runs").exists() and not (tmp_path / "s.json").exists()
+
+
+def test_a_study_with_nothing_to_run_or_to_score_is_refused(tmp_path, mps):
+    """Without --l0 or --run, or on a scene with no measured gauge or probe, it wrote a
+    JSON of no rows (or rows of no score) and exited 0."""
+    tool = str(mps.REPO / "tools" / "gauge_cost_study.py")
+    measured = mps.write_scene(tmp_path / "measured.yaml", mps.tiny_scene_dict(
+        scene={"gauges": [{"name": "g20", "position": [0.25], "reference": "cadam_triangular_sill:G20"}]}))
+    plain = mps.write_scene(tmp_path / "plain.yaml", mps.tiny_scene_dict())
+    for args, needle in (([measured, "--t-end", "0.4"], "give --l0 (spacings to run) or --run"),
+                         ([measured, "--t-end", "-1", "--l0", "0.1"], "--t-end must be a positive time"),
+                         ([plain, "--t-end", "0.4", "--l0", "0.1"], "has no gauge or probe with a measured reference")):
+        proc = subprocess.run([sys.executable, tool, *map(str, args), "--out", str(tmp_path / "s.json")],
+                              capture_output=True, text=True, timeout=120, cwd=tmp_path)
+        assert proc.returncode == 2 and needle in proc.stderr, proc.stderr
+        assert not (tmp_path / "s.json").exists()
