@@ -10,6 +10,7 @@ every output.  Heavy modules are imported only by the command that needs them.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import textwrap
@@ -323,9 +324,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _environment_problem() -> str | None:
+    """Why an environment variable that numba reads at its import would give a traceback
+    there (None when none would): NUMBA_NUM_THREADS must be a whole number above 0 (numba
+    stops at 0 or less, and prints its parser's traceback for a word)."""
+    text = os.environ.get("NUMBA_NUM_THREADS", "").strip()
+    try:
+        threads = int(text) if text else 1
+    except ValueError:
+        threads = 0
+    if threads < 1:
+        return (f"NUMBA_NUM_THREADS={text} in the environment: numba needs at least 1 thread; unset it (numba then "
+                "uses every core) or set a whole number from 1.")
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    problem = _environment_problem()
+    if problem:
+        return error(problem)
     try:
         return args.func(args)
     except _user_errors() as exc:

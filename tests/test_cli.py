@@ -294,3 +294,12 @@ def test_check_and_run_say_what_the_lattice_changes(capsys, scene_factory, tmp_p
     out = capsys.readouterr().out
     assert "holds" in out and "layers of l0 and its top layer at 50 % of its sites (fill: volume)" in out, out
     assert "+0.0 % of its volume" in out or "-0.0 % of its volume" in out, out
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "two"])
+def test_a_thread_count_numba_cannot_take_is_one_paragraph(mps, tiny_scene, value):
+    """NUMBA_NUM_THREADS=0 stopped numba's import with a traceback; a word made numba print
+    its parser's traceback as a warning."""
+    r = mps.run_cli("check", tiny_scene, env={"NUMBA_NUM_THREADS": value})
+    assert r.returncode == 2
+    assert f"NUMBA_NUM_THREADS={value} in the environment" in mps.assert_one_paragraph_error(r.stderr)
