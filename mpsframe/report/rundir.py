@@ -13,6 +13,7 @@ import copy
 import csv
 import json
 import math
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
@@ -339,14 +340,23 @@ def _read_snapshot_index(folder: Path, name: str, notes: list[str]) -> list[Snap
     entries: list[SnapshotEntry] = []
     index = folder / "index.csv"
     if index.is_file():
+        missing, broken = [], []
         with open(index, newline="", encoding="utf-8") as fh:
             for row in csv.DictReader(fh):
                 try:
                     e = SnapshotEntry(float(row["t_s"]), int(float(row["step"])), folder / row["file"])
                 except (KeyError, TypeError, ValueError):
                     continue
-                if e.path.is_file():
+                if not e.path.is_file():
+                    missing.append(e.path.name)
+                elif not zipfile.is_zipfile(e.path):  # cut short or damaged since: one would stop the report
+                    broken.append(e.path.name)
+                else:
                     entries.append(e)
+        for files, what in ((missing, "missing"), (broken, "not whole .npz files (cut short or damaged)")):
+            if files:
+                notes.append(f"{len(files)} snapshot(s) of {name}/index.csv are {what}, and left out: "
+                             f"{', '.join(files[:5])}{' ...' if len(files) > 5 else ''}.")
     else:
         notes.append(f"no {name}/index.csv: times read from the .npz files.")
         for f in sorted(folder.glob("*.npz")):

@@ -259,3 +259,23 @@ def test_the_gauges_and_snapshots_are_read_where_the_outputs_put_them(run2d, gau
     rows = _rows(out / "metrics.csv")
     assert float(rows["P1"]["arrival_error_s"]) == pytest.approx(gauge_shift_s, abs=0.011)
     assert any("the report reads depths.csv, which has the most samples" in m for m in logs)
+
+
+def test_a_missing_or_damaged_snapshot_is_left_out_with_a_note(run2d, tmp_path):
+    """One snapshot cut short (a copy broken off, a disk error) stopped the whole report
+    with exit 2; a missing one was left out unsaid.  Both are left out, and said."""
+    from mpsframe.report.rundir import open_run_dir
+
+    entries = open_run_dir(run2d).snapshots
+    assert len(entries) >= 3
+    entries[1].path.write_bytes(entries[1].path.read_bytes()[:100])
+    entries[2].path.unlink()
+    logs = []
+    result = make_report(run2d, out_dir=tmp_path / "rep", log=logs.append)
+    assert (tmp_path / "rep" / "metrics.md").is_file() and result is not None
+    run = open_run_dir(run2d)
+    assert [e.path for e in run.snapshots] == [e.path for k, e in enumerate(entries) if k not in (1, 2)]
+    notes = " ".join(run.notes)
+    assert f"are missing, and left out: {entries[2].path.name}" in notes
+    assert f"are not whole .npz files (cut short or damaged), and left out: {entries[1].path.name}" in notes
+    assert any("left out" in m for m in logs)
