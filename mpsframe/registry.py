@@ -73,6 +73,7 @@ class Registry(Generic[T]):
             theirs = "the built-in one" if old.origin == "built-in" else f"the one from {old.origin}"
             raise RegistryError(f"{self.kind} '{name}' from {origin} clashes with {theirs}; pick another name")
         self._entries[name] = Entry(name, impl, origin)
+        _registered_by[origin] = _registered_by.get(origin, 0) + 1
         return impl
 
     def _load_builtins_and_entry_points(self) -> None:
@@ -133,6 +134,7 @@ class Registry(Generic[T]):
 
 _loaded_files: dict[Path, Any] = {}
 _origin_stack: list[str] = []
+_registered_by: dict[str, int] = {}  # how many implementations each origin registered
 
 
 def load_plugin_file(path: Path) -> Any:
@@ -143,6 +145,8 @@ def load_plugin_file(path: Path) -> Any:
     path = Path(path).resolve()
     if path in _loaded_files:
         return _loaded_files[path]
+    if path.is_dir():
+        raise RegistryError(f"plugin file {path} is a directory; name the Python file that registers the stages")
     if not path.is_file():
         raise RegistryError(f"plugin file {path} does not exist")
     # a name stable across processes, so numba's cache can find the plugin's functions
@@ -152,7 +156,9 @@ def load_plugin_file(path: Path) -> Any:
         raise RegistryError(f"plugin file {path} cannot be imported")
     module = importlib.util.module_from_spec(spec)
     sys.modules[mod_name] = module
-    _origin_stack.append(f"plugin file {path.name}")
+    origin = f"plugin file {path.name}"
+    before = _registered_by.get(origin, 0)
+    _origin_stack.append(origin)
     try:
         spec.loader.exec_module(module)
     except RegistryError:
@@ -167,5 +173,10 @@ def load_plugin_file(path: Path) -> Any:
                             "registers stages and sinks, it must not exit") from None
     finally:
         _origin_stack.pop()
+    if _registered_by.get(origin, 0) == before:  # listed to no effect: a forgotten @register, say
+        del sys.modules[mod_name]
+        raise RegistryError(f"plugin file {path} registered no stage or sink: a plugin file registers what it "
+                            "defines at import, a stage with @register (mpsframe.stages.registry) and a sink with "
+                            "SINKS.register (mpsframe.sinks.registry); see plugins/README.md")
     _loaded_files[path] = module
     return module

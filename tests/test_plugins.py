@@ -75,6 +75,21 @@ def test_a_plugin_that_exits_at_import_is_a_config_error(tmp_path, capsys, mps):
     assert "plugins.0" in msg and "quits.py called sys.exit(3) at import" in msg
 
 
+@pytest.mark.parametrize("entry, write, needle", [
+    # a file of helpers, or a stage whose @register was forgotten: listed to no effect
+    ("helpers.py", lambda p: p.write_text("def helper():\n    return 1\n"), "helpers.py registered no stage or sink"),
+    # a folder of plugins: it said "does not exist"
+    ("plugins_dir", lambda p: p.mkdir(), "plugins_dir is a directory; name the Python file"),
+])
+def test_a_plugin_entry_that_registers_nothing_is_refused(tmp_path, capsys, mps, entry, write, needle):
+    write(tmp_path / entry)
+    scene = mps.write_scene(tmp_path / "s.yaml", mps.tiny_scene_dict(plugins=[entry]))
+    code = cli.main(["check", str(scene)])
+    msg = mps.assert_one_paragraph_error(capsys.readouterr().err)
+    assert code == 2
+    assert "plugins.0" in msg and needle in msg
+
+
 @pytest.mark.parametrize("name, body, needle", [
     ("wide", "return 1.0 if r <= 2.0 * re else 0.0", "gives W(1 re) = 1, where a weight vanishes at re and beyond"),
     ("rising", "return r / re if r < re else 0.0", "where a weight does not increase with r"),
