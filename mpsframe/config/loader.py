@@ -244,7 +244,7 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
             msg = "required key is missing"
         elif e["type"] == "string_pattern_mismatch" and e.get("ctx", {}).get("pattern") == NAME_PATTERN:
             msg = (f"{e['input']!r} may hold only letters, digits, '_', '-' and '.' (names head CSV columns, "
-                   "label ROS 2 arrays and name run directories)")
+                   "label ROS 2 arrays and name files and run directories)")
         elif msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
         parts.append(f"{format_location(loc, lines, source)}: {msg}")

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, ClassVar, Literal, Mapping, Sequence
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from mpsframe.sinks import ros_messages as rm
 from mpsframe.sinks.base import (INFLOW_COLUMNS, VELOCITY_COMPONENTS, Frame, RunInfo, Sink, SinkUnavailable,
@@ -222,12 +222,20 @@ class RerunParams(rm.SeriesCloudParams):
     """Keys of the ``rerun`` sink."""
 
     filename: str = Field("run.rrd", description="file name, relative to the run directory")
-    application_id: str = Field("mpsframe", description="rerun application id")
-    recording_id: str | None = Field(None, description="null: the run directory's name")
+    # an empty id failed at the open, with rerun's own exception printed after the refusal
+    application_id: str = Field("mpsframe", min_length=1, description="rerun application id")
+    recording_id: str | None = Field(None, min_length=1, description="null: the run directory's name")
     color_by: Literal["speed", "pressure", "type", "none"] = Field("speed", description="point colour")
     color_range: tuple[float, float] | None = Field(
-        None, description="[low, high] of the colour map (null: the range seen so far)"
+        None, description="[low, high] of the colour map, low < high (null: the range seen so far)"
     )
+
+    @field_validator("color_range")
+    @classmethod
+    def _range_ordered(cls, v):
+        if v is not None and not v[0] < v[1]:  # it coloured every point the same, or the map upside down
+            raise ValueError(f"color_range {list(v)} must be [low, high] with low < high")
+        return v
     point_radius: float | None = Field(None, gt=0, description="m (null: half the estimated spacing)")
 
 

@@ -26,6 +26,7 @@ from pydantic import Field
 
 from mpsframe.sinks import ros_messages as rm
 from mpsframe.atomic_files import write_text_atomic
+from mpsframe.config.models import NAME_PATTERN
 from mpsframe.sinks.base import Frame, RunInfo, Sink
 from mpsframe.sinks.registry import SINKS
 
@@ -57,8 +58,13 @@ def _data_array(name: str | None, a: np.ndarray, compress: bool, ncomp: int = 1)
 class VtkParams(rm.CloudParams):
     """Keys of the ``vtk`` sink."""
 
+    # particles are all it writes: none made a data set of empty files a frame
+    cloud_types: list[Literal["fluid", "wall", "dummy"]] = Field(
+        default_factory=lambda: ["fluid", "wall", "dummy"], min_length=1, description="particle types in the cloud"
+    )
     directory: str = Field("vtk", description="folder, relative to the run directory")
-    basename: str = Field("particles", description="<basename>_NNNNNN.vtp and <basename>.pvd")
+    basename: str = Field("particles", min_length=1, pattern=NAME_PATTERN,
+                          description="<basename>_NNNNNN.vtp and <basename>.pvd (letters, digits, '_', '-', '.')")
     extra_fields: list[Literal["n", "surface"]] = Field(
         default_factory=list, description="also write number density n and the free-surface flag"
     )

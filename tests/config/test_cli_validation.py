@@ -93,6 +93,16 @@ BAD_VALUES = [
      "where `mpsframe report` (its default folder) writes 'report'", True),
     ("output_beyond_the_run_dir", {"outputs": [{"type": "gauges_csv", "file": "../gauges.csv"}]},
      "'../gauges.csv' is not inside the run directory", True),
+    # a colour map upside down, or one colour for every point
+    ("color_range_reversed", {"outputs": [{"type": "rerun", "color_range": [5.0, 1.0]}]},
+     "color_range [5.0, 1.0] must be [low, high] with low < high", True),
+    # rerun refused it at the open, and printed its own exception after the refusal
+    ("empty_application_id", {"outputs": [{"type": "rerun", "application_id": ""}]},
+     "outputs.0.application_id (bad.yaml, line", True),
+    # a data set of empty files, one a frame
+    ("vtk_of_no_particles", {"outputs": [{"type": "vtk", "cloud_types": []}]}, "outputs.0.cloud_types (bad.yaml, line", True),
+    ("vtk_basename_with_a_slash", {"outputs": [{"type": "vtk", "basename": "a/b"}]},
+     "'a/b' may hold only letters, digits", True),
     # refused before the run, not when the ros2 sink opens, nor at a replay of the recording
     ("topic_prefix_with_a_space", {"outputs": [{"type": "mcap", "topic_prefix": "/my run"}]},
      "outputs.0.topic_prefix (bad.yaml, line", True),
