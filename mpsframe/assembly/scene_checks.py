@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mpsframe.assembly.memory import fluid_lattice_count
 from mpsframe.config import ConfigError
 from mpsframe.config.loader import LineMap, format_location
 from mpsframe.config.models import Config
@@ -14,12 +15,38 @@ from mpsframe.geometry.lattice import any_site_outside_solids, layers_held
 from mpsframe.geometry.sdf import scene_distance, solid_bounds
 
 
+# a lattice this large, this empty, is a domain in the wrong unit: the build visits every
+# site (about 5e6 a second here in 2D, fewer around 3D solids), an hour and more of it
+SITES_REFUSED = 1e9
+FLUID_SHARE_REFUSED = 0.01
+
+
 def check_scene_geometry(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError for the first of the geometry's problems below, in this order."""
+    _check_the_domain_is_not_mostly_empty(cfg, lines, source)
     _check_solids_reach_the_domain(cfg, lines, source)
     _check_the_scene_has_water(cfg, lines, source)
     _check_probes_reach_the_water(cfg, lines, source)
     _check_gauges_see_the_water(cfg, lines, source)
+
+
+def _check_the_domain_is_not_mostly_empty(cfg: Config, lines: LineMap, source: str) -> None:
+    """ConfigError for a domain whose lattice (with its wall layers) holds more than
+    SITES_REFUSED sites and the fluid less than FLUID_SHARE_REFUSED of them: a domain
+    given in mm beside a tank in m.  The build visits every site before the first step,
+    and sat in it for an hour with no word of why."""
+    n, domain = cfg.numerics, cfg.scene.domain
+    margin = (n.wall_layers + n.dummy_layers) * n.l0
+    sites = float(np.prod([(hi - lo + 2 * margin) / n.l0 + 1 for lo, hi in zip(domain.min, domain.max)]))
+    fluid = fluid_lattice_count(cfg.scene, n.l0)
+    if sites <= SITES_REFUSED or fluid >= FLUID_SHARE_REFUSED * sites:
+        return
+    extent = " x ".join(f"{hi - lo:g}" for lo, hi in zip(domain.min, domain.max))
+    raise ConfigError(
+        f"invalid config: {format_location(('scene', 'domain'), lines, source)}: the domain, {extent} m, holds "
+        f"{sites:.3g} lattice sites at l0 = {n.l0:g} m, and the fluid fills {100 * fluid / sites:.2g} % of them; "
+        "the build visits every site before the first step, which would take hours. Give the domain in m, as "
+        "the rest of the scene (a domain in mm beside a tank in m, say), or close around the water.")
 
 
 def _check_solids_reach_the_domain(cfg: Config, lines: LineMap, source: str) -> None:

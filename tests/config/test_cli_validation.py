@@ -64,6 +64,9 @@ BAD_VALUES = [
     # 0.5 m typed as 0.005 m: no lattice layer at l0 = 0.05 m, a run of walls alone before
     ("fluid_thinner_than_l0", {"scene": {"fluid": [{"min": [0.0, 0.0], "max": [0.5, 0.005]}]}},
      "scene.fluid (bad.yaml, line", True),
+    # a domain in mm beside a tank in m: the build sat in its 1.2e9 sites for an hour, unsaid
+    ("domain_mostly_empty", {"scene": {"domain": {"min": [0.0, 0.0], "max": [2000.0, 1500.0]}}},
+     "the domain, 2000 x 1500 m, holds 1.2e+09 lattice sites at l0 = 0.05 m", True),
     # an obstacle typed in mm (a sill at 200..300): it built no wall particle, and the run went on without it
     ("solid_beyond_the_domain", {"scene": {"solids": [{"type": "tank", "min": [0.0, 0.0], "max": [0.5, 1.0]},
                                                       {"type": "box", "min": [200.0, 0.0], "max": [300.0, 50.0]}]}},
