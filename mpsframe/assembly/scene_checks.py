@@ -16,9 +16,11 @@ from mpsframe.geometry.sdf import scene_distance, solid_bounds
 
 
 # a lattice this large, this empty, is a domain in the wrong unit: the build visits every
-# site (about 5e6 a second here in 2D, fewer around 3D solids), an hour and more of it
+# site, at SITES_PER_S measured for a 2D tank on the 2-core development machine (fewer
+# around 3D solids), so at least a few minutes of building nothing
 SITES_REFUSED = 1e9
 FLUID_SHARE_REFUSED = 0.01
+SITES_PER_S = 5e6
 
 
 def check_scene_geometry(cfg: Config, lines: LineMap, source: str) -> None:
@@ -34,7 +36,7 @@ def _check_the_domain_is_not_mostly_empty(cfg: Config, lines: LineMap, source: s
     """ConfigError for a domain whose lattice (with its wall layers) holds more than
     SITES_REFUSED sites and the fluid less than FLUID_SHARE_REFUSED of them: a domain
     given in mm beside a tank in m.  The build visits every site before the first step,
-    and sat in it for an hour with no word of why."""
+    and sat in it (32 min for 9.6e9 sites) saying only that it was still starting."""
     n, domain = cfg.numerics, cfg.scene.domain
     margin = (n.wall_layers + n.dummy_layers) * n.l0
     sites = float(np.prod([(hi - lo + 2 * margin) / n.l0 + 1 for lo, hi in zip(domain.min, domain.max)]))
@@ -45,8 +47,9 @@ def _check_the_domain_is_not_mostly_empty(cfg: Config, lines: LineMap, source: s
     raise ConfigError(
         f"invalid config: {format_location(('scene', 'domain'), lines, source)}: the domain, {extent} m, holds "
         f"{sites:.3g} lattice sites at l0 = {n.l0:g} m, and the fluid fills {100 * fluid / sites:.2g} % of them; "
-        "the build visits every site before the first step, which would take hours. Give the domain in m, as "
-        "the rest of the scene (a domain in mm beside a tank in m, say), or close around the water.")
+        f"the build visits every site before the first step (at least {sites / SITES_PER_S / 60:.0f} min at the "
+        f"{SITES_PER_S:.0e} sites a second of a 2D tank on 2 cores). Give the domain in m, as the rest of the "
+        "scene (a domain in mm beside a tank in m, say), or close around the water.")
 
 
 def _check_solids_reach_the_domain(cfg: Config, lines: LineMap, source: str) -> None:
