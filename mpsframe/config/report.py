@@ -85,7 +85,7 @@ class ReportConfig(Strict):
     """Figures and gauge metrics of ``mpsframe report`` (see mpsframe/report/)."""
 
     profile_times: list[Annotated[float, Field(ge=0.0)]] | None = Field(
-        None, description="snapshot times for free-surface (2D) / centre-line (3D) figures, s; None = 4 spread over the record"
+        None, description="snapshot times for free-surface (2D) / centre-line (3D) figures, s; None = 4 spread over the record, [] = none"
     )
     centreline: list[PlanPoint] | None = Field(
         None, description="plan polyline [[x, y], ...] for the 3D centre-line water level, m; None = no profile"

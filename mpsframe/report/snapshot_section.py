@@ -17,7 +17,7 @@ def _pick(rep: ReportDocument, times: list[float] | None, what: str) -> list[tup
     Of the times beyond the end of a partial record only the first is drawn (with the last
     snapshot): the others would draw the same state again under another time."""
     snaps = rep.run.snapshots
-    if not times:
+    if times is None:  # [] asks for none (it drew the 4 spread ones)
         idx = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
         times = [snaps[i].t for i in idx]
     picked = []
@@ -51,6 +51,9 @@ def estimate_l0(rep: ReportDocument) -> float:
 def free_surface_section(rep: ReportDocument) -> None:
     run = rep.run
     picked = _pick(rep, run.report.profile_times, "free surface")
+    if not picked:
+        rep.log("note: report.profile_times is empty; no free-surface figure.")
+        return
     panels = [(label, run.load_snapshot(e)) for label, e in picked]
     gauges = [(str(g.get("name")), float(g["position"][0])) for g in run.gauge_specs
               if isinstance(g, dict) and g.get("position")]
@@ -67,8 +70,12 @@ def centreline_section(rep: ReportDocument, l0: float) -> None:
         return
     radius = cfg.centreline_radius_m or 2.0 * l0
     spacing = cfg.centreline_spacing_m or l0
+    picked = _pick(rep, cfg.profile_times, "centre line")
+    if not picked:
+        rep.log("note: report.profile_times is empty; no centre-line water-level profile.")
+        return
     profiles, rows = [], []
-    for label, e in _pick(rep, cfg.profile_times, "centre line"):
+    for label, e in picked:
         snap = run.load_snapshot(e)
         prof = estimators.centreline_profile(snap["x"], snap["type"], cfg.centreline, l0, radius, spacing,
                                              cfg.level_estimator, cfg.level_quantile)

@@ -87,6 +87,20 @@ def test_times_beyond_a_partial_record_draw_its_last_state_once(run3d_killed):
     assert any("requested t = 2.8 s is not drawn: the record ends at t = 1.5 s" in m for m in logs), logs
 
 
+def test_empty_profile_times_draw_no_profile(run3d_killed, run2d, tmp_path):
+    """report.profile_times: [] drew the 4 spread snapshots, as if it were left out."""
+    logs = []
+    make_report(run3d_killed, out_dir=tmp_path / "three", log=logs.append, overrides=["report.profile_times=[]"])
+    assert not (tmp_path / "three" / "centreline_profile.png").exists()
+    assert "note: report.profile_times is empty; no centre-line water-level profile." in logs
+    assert (tmp_path / "three" / "speed_map.png").is_file()  # the rest is drawn
+    logs = []
+    make_report(run2d, out_dir=tmp_path / "two", log=logs.append, overrides=["report.profile_times=[]"])
+    assert not (tmp_path / "two" / "free_surface.png").exists()
+    assert "note: report.profile_times is empty; no free-surface figure." in logs
+    assert (tmp_path / "two" / "gauges.png").is_file()
+
+
 def test_defaults_without_report_section_or_snapshots(run3d):
     cfg = yaml.safe_load((run3d / "config.resolved.yaml").read_text())
     del cfg["report"], cfg["numerics"]
