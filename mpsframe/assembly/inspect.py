@@ -145,13 +145,13 @@ def inflow_lines(scene, buffers, t0: float, t1: float, fluid_x: np.ndarray | Non
     unit, vol = ("m^2/s", "m^2") if d == 2 else ("m^3/s", "m^3")
     for f, b in zip(scene.inflows, buffers):
         area = b.area
-        peak = max(q for _, q in f.discharge) if isinstance(f.discharge, list) else f.discharge
+        peak = _peak_discharge(f)
         if f.velocity is not None:
             rate = f"{f.velocity:g} m/s = {f.rate_at(0.0, area):.4g} {unit}"
         elif isinstance(f.discharge, list):
-            rate = f"hydrograph of {len(f.discharge)} points, peak {peak:.4g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
+            rate = f"hydrograph of {len(f.discharge)} points, peak {peak:.4g} {unit} ({_peak_speed(f, b):.3g} m/s)"
         else:
-            rate = f"{peak:g} {unit} ({peak / b.entry_area(peak):.3g} m/s)"
+            rate = f"{peak:g} {unit} ({_peak_speed(f, b):.3g} m/s)"
         if b.critical:
             rate += (f", entering at its critical depth: up to {b.entry_rows(peak)} of the face's {b.row_count} rows, "
                      "more where the water downstream stands deeper")
@@ -163,6 +163,32 @@ def inflow_lines(scene, buffers, t0: float, t1: float, fluid_x: np.ndarray | Non
         out.append(f"inflow     {f.name}: {'xyz'[f.axis]} = {f.at:g} m along {f.direction}, {b.per_layer} particles a "
                    f"layer (lattice area {area:.4g} {'m' if d == 2 else 'm^2'}), buffer {b.layers} layers; {rate}; "
                    f"{entered:.4g} {vol} by t = {t1:g} s, about {entered / per:,.0f} particles")
+    return out
+
+
+def _peak_discharge(f) -> float:
+    """An inflow's largest discharge (m^2/s in 2D, m^3/s in 3D); None for one given by velocity."""
+    return max(q for _, q in f.discharge) if isinstance(f.discharge, list) else f.discharge
+
+
+def _peak_speed(f, b) -> float:
+    """The fastest the water of inflow ``f`` (buffer ``b``) enters, m/s."""
+    if f.velocity is not None:
+        return float(f.velocity)
+    peak = _peak_discharge(f)
+    return peak / b.entry_area(peak) if peak > 0 else 0.0
+
+
+def inflow_step_lines(cfg, buffers) -> list[str]:
+    """A line for each inflow whose entry speed at its peak makes the Courant limit cut the
+    step below numerics.dt: a discharge in the wrong unit shows here as steps of 1e-13 s."""
+    n = cfg.numerics
+    out = []
+    for f, b in zip(cfg.scene.inflows, buffers):
+        speed = _peak_speed(f, b)
+        if n.courant is not None and speed > 0 and n.courant * n.l0 / speed < n.dt:
+            out.append(f"           inflow {f.name} enters at up to {speed:.3g} m/s, at which the Courant limit cuts "
+                       f"every step to {n.courant * n.l0 / speed:.3g} s (courant l0 / speed)")
     return out
 
 
@@ -222,6 +248,7 @@ def check_report(res: Resolved, sim, source: Path | None = None) -> str:
     lines += gate_lines(sc, sim.particles.gate)
     lines += inflow_lines(sc, sim.particles.inflows, cfg.run.start_time, cfg.run.end_time,
                           sim.state["x"][sim.state["type"] == FLUID])
+    lines += inflow_step_lines(cfg, sim.particles.inflows)
     lines += fill_lines(sc, l0)
     lines += snap_lines(sc, l0)
     lines += landing_lines(res)

@@ -143,12 +143,17 @@ def sink_frame_bytes(sim, n: int) -> tuple[float, float]:
 
 
 def particles_entering(sim) -> int:
-    """Fluid particles the scene's inflows bring from run.start_time to run.end_time."""
-    run = sim.res.config.run
+    """Fluid particles the scene's inflows bring from run.start_time to run.end_time, at
+    most what the domain's lattice holds besides the fluid at the start: the water beyond
+    that has left through an open end, or stopped the run (a discharge of 1e9 m^2/s was
+    counted as 1.5e14 particles, a warning of 1e11 MiB)."""
+    cfg = sim.res.config
+    run, domain, l0 = cfg.run, cfg.scene.domain, cfg.numerics.l0
     total = 0.0
-    for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows):
+    for f, b in zip(cfg.scene.inflows, sim.particles.inflows):
         total += (f.volume_by(run.end_time, b.area) - f.volume_by(run.start_time, b.area)) / b.l0 ** sim.ctx.dim
-    return int(math.ceil(total))
+    room = math.prod(int((hi - lo) / l0 + 1e-9) for lo, hi in zip(domain.min, domain.max)) - sim.particles.counts()["fluid"]
+    return int(math.ceil(min(total, max(room, 0))))
 
 
 def memory_for_this_run_mib() -> float | None:

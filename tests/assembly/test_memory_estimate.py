@@ -181,6 +181,23 @@ def test_the_estimate_counts_the_fluid_an_inflow_brings():
     assert memory_estimate(sim)["ppe_nnz"] == (fluid + 2_250) * (1 + stencil)
 
 
+def test_the_fluid_an_inflow_brings_is_at_most_what_the_domain_holds():
+    """A discharge a million times weir2d's (a unit slip) brought 4.5e9 particles into the
+    estimate and a warning of terabytes; the domain's lattice holds at most its sites
+    less the fluid at the start, the rest having left through an open end."""
+    from mpsframe.assembly.memory import particles_entering
+    from mpsframe.core.lattice import stencil_offsets
+
+    sim = build_simulation(resolve_file(CONFIGS / "weir2d.yaml", ["numerics.l0=0.02",
+                                                                   "scene.inflows.0.discharge=50000.0"]))
+    domain = sim.res.config.scene.domain
+    sites = round((domain.max[0] - domain.min[0]) / 0.02) * round((domain.max[1] - domain.min[1]) / 0.02)
+    fluid = int((sim.state["type"] == 0).sum())
+    assert particles_entering(sim) == sites - fluid
+    stencil = len(stencil_offsets(2, 0.02, sim.ctx.re_lap))
+    assert memory_estimate(sim)["ppe_nnz"] == sites * (1 + stencil)  # every site of the domain a row
+
+
 def test_sink_frames_are_the_copies_the_solver_hands_the_outputs(monkeypatch):
     """The estimate's frame is what Outputs.emit copies for the sinks: the particle fields
     the outputs take, once per step for every sink due then."""
