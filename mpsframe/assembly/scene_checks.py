@@ -110,22 +110,36 @@ def _check_probes_reach_the_water(cfg: Config, lines: LineMap, source: str) -> N
 
 
 def _check_gauges_see_the_water(cfg: Config, lines: LineMap, source: str) -> None:
-    """ConfigError for a gauge whose window is solid over the whole height of the domain
-    (a gauge set inside a building, or in another frame's coordinates): no fluid can
-    stand in it, and its depth would read 0 for the whole run."""
+    """ConfigError for a gauge or section whose window is solid over the whole height of
+    the domain (set inside a building or a wall, or in another frame's coordinates): no
+    water can pass there, and its series would read 0 for the whole run."""
     scene, l0 = cfg.scene, cfg.numerics.l0
-    if not scene.gauges or not scene.solids:
+    if not scene.solids:
         return
-    w = scene.gauge_window * l0
-    plan_axes = scene.dimension - 1
-    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
-    heights = np.arange(scene.domain.min[-1] + 0.25 * l0, scene.domain.max[-1], 0.5 * l0)
-    for k, gauge in enumerate(scene.gauges):
-        plan = np.asarray(gauge.position, float) + offsets
-        points = np.column_stack([np.repeat(plan, len(heights), axis=0), np.tile(heights, len(plan))])
-        if np.all(scene_distance(scene.solids, points) <= 0):
+    sites = [("gauges", k, f"gauge '{g.name}' at {list(g.position)}", [g.position], scene.gauge_window)
+             for k, g in enumerate(scene.gauges)]
+    for k, sec in enumerate(scene.sections):
+        ends = [sec.position] if sec.position is not None else [sec.start, sec.end]
+        where = f"at {list(sec.position)}" if sec.position is not None else f"from {list(sec.start)} to {list(sec.end)}"
+        sites.append(("sections", k, f"section '{sec.name}' {where}", ends, scene.section_window))
+    for key, k, named, ends, window in sites:
+        if _window_is_solid(scene, l0, ends, window * l0):
             raise ConfigError(
-                f"invalid config: {format_location(('scene', 'gauges', k), lines, source)}: gauge '{gauge.name}' at "
-                f"{list(gauge.position)} stands inside the solids over the domain's whole height, across its "
-                f"window of {w:g} m, so no water can stand there and its depth would read 0 for the whole run; "
-                "check its coordinates (m, in the scene's frame).")
+                f"invalid config: {format_location(('scene', key, k), lines, source)}: {named} stands inside the "
+                f"solids over the domain's whole height, across its window of {window * l0:g} m, so no water can "
+                "pass there and its series would read 0 for the whole run; check its coordinates (m, in the "
+                "scene's frame).")
+
+
+def _window_is_solid(scene, l0: float, ends: list, w: float) -> bool:
+    """Whether every point within ``w`` (m, a square window) of the plan point or segment
+    ``ends`` is inside the solids, from the domain's floor to its top, sampled at l0/2."""
+    plan_axes = scene.dimension - 1
+    a, b = np.asarray(ends[0], float), np.asarray(ends[-1], float)
+    along = np.linspace(0.0, 1.0, max(2, int(np.linalg.norm(b - a) / (0.5 * l0)) + 1))
+    centres = a + along[:, None] * (b - a)
+    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
+    plan = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, plan_axes)
+    heights = np.arange(scene.domain.min[-1] + 0.25 * l0, scene.domain.max[-1], 0.5 * l0)
+    points = np.column_stack([np.repeat(plan, len(heights), axis=0), np.tile(heights, len(plan))])
+    return bool(np.all(scene_distance(scene.solids, points) <= 0))
