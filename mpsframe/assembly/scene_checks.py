@@ -131,15 +131,24 @@ def _check_gauges_see_the_water(cfg: Config, lines: LineMap, source: str) -> Non
                 "scene's frame).")
 
 
-def _window_is_solid(scene, l0: float, ends: list, w: float) -> bool:
+def _window_is_solid(scene, l0: float, ends: list, w: float, coarse: int = 64) -> bool:
     """Whether every point within ``w`` (m, a square window) of the plan point or segment
-    ``ends`` is inside the solids, from the domain's floor to its top, sampled at l0/2."""
+    ``ends`` is inside the solids, from the domain's floor to its top, sampled at l0/2:
+    first at most ``coarse`` samples along each of the segment and the height (a window
+    that sees water is told at once), then all of them, a height at a time."""
     plan_axes = scene.dimension - 1
     a, b = np.asarray(ends[0], float), np.asarray(ends[-1], float)
-    along = np.linspace(0.0, 1.0, max(2, int(np.linalg.norm(b - a) / (0.5 * l0)) + 1))
-    centres = a + along[:, None] * (b - a)
-    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
-    plan = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, plan_axes)
+    fine_along = max(2, int(np.linalg.norm(b - a) / (0.5 * l0)) + 1)
     heights = np.arange(scene.domain.min[-1] + 0.25 * l0, scene.domain.max[-1], 0.5 * l0)
-    points = np.column_stack([np.repeat(plan, len(heights), axis=0), np.tile(heights, len(plan))])
-    return bool(np.all(scene_distance(scene.solids, points) <= 0))
+    offsets = np.array(np.meshgrid(*[[-w, 0.0, w]] * plan_axes, indexing="ij")).reshape(plan_axes, -1).T
+
+    def solid(n_along: int, zs: np.ndarray) -> bool:
+        centres = a + np.linspace(0.0, 1.0, n_along)[:, None] * (b - a)
+        plan = (centres[:, None, :] + offsets[None, :, :]).reshape(-1, plan_axes)
+        points = np.column_stack([np.repeat(plan, len(zs), axis=0), np.tile(zs, len(plan))])
+        return bool(np.all(scene_distance(scene.solids, points) <= 0))
+
+    step = max(1, len(heights) // coarse)
+    if not solid(min(fine_along, coarse), heights[::step]):
+        return False
+    return all(solid(fine_along, heights[k:k + 1]) for k in range(len(heights)))
