@@ -26,6 +26,7 @@ import yaml
 from mpsframe.assembly import rundir
 from mpsframe.assembly.inflows import entered_by_layers
 from mpsframe.assembly.pipeline import Simulation, SolverStats
+from mpsframe.config.loader import override_reaches
 from mpsframe.core.fields import allocate
 from mpsframe.geometry.inflow import travelled_by
 from mpsframe.processes import is_mpsframe_process
@@ -119,7 +120,7 @@ def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
         changed = next((p for p in _differences(saved, new, kept) if not _is_free(p)), None)
         if changed is None:
             continue
-        by = next((c for c in point.changes if _overlaps(c.split("=", 1)[0].strip(), changed)), None)
+        by = next((c for c in point.changes if override_reaches(c, changed)), None)
         raise ResumeError(
             f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes {changed}, which a "
             "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
@@ -151,12 +152,6 @@ def _differences(saved: Any, new: Any, path: str):
 def _is_free(path: str) -> bool:
     general = re.sub(r"\.\d+(?=\.|$)", ".*", path)
     return any(general == free or general.startswith(free + ".") for free in FREE_ON_RESUME)
-
-
-def _overlaps(key: str, path: str) -> bool:
-    """Whether the --set key ``key`` (``scene.fluid``) reaches ``path`` (``scene.fluid.0.max``) or
-    lies below it."""
-    return any(a == b or a.startswith(b + ".") for a, b in ((path, key), (key, path)))
 
 
 def _as_killed(previous: dict[str, Any]) -> dict[str, Any]:

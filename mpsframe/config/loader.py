@@ -193,6 +193,13 @@ def substitute_parameters(data: Any, params: dict[str, float], path: tuple = (),
     return data
 
 
+def override_reaches(item: str, dotted: str) -> bool:
+    """Whether the ``--set`` item ``item`` (``scene.fluid=[...]``) sets the key ``dotted``
+    (``scene.fluid.0.max``), a key above it or one below it."""
+    key = item.split("=", 1)[0].strip()
+    return any(a == b or a.startswith(b + ".") for a, b in ((dotted, key), (key, dotted)))
+
+
 def mark_overridden(lines: LineMap, overrides: Iterable[str], flags: dict[str, str] | None = None) -> LineMap:
     """The line map after ``--set`` overrides: each overridden key, and everything under it,
     is attributed to its ``--set`` item instead of to a line of the file it no longer comes from.

@@ -23,7 +23,7 @@ from pydantic import ValidationError
 
 from mpsframe.assembly.preflight import report_reference_problem
 from mpsframe.config import ConfigError, apply_overrides, read_yaml
-from mpsframe.config.loader import LineMap, explain_validation_error, mark_overridden
+from mpsframe.config.loader import LineMap, explain_validation_error, mark_overridden, override_reaches
 from mpsframe.config.report import ReportConfig
 from mpsframe.processes import is_mpsframe_process
 from mpsframe.sinks.discharge_csv import discharge_columns
@@ -257,8 +257,7 @@ def _check_overridden_references(cfg_path: Path, config: dict[str, Any], report:
     if problem == before:
         return
     key, why = problem
-    given = [o for o in overrides if key.startswith(o.split("=", 1)[0].strip()) or
-             o.split("=", 1)[0].strip().startswith(key)] or overrides
+    given = [o for o in overrides if override_reaches(o, key)] or overrides
     raise ReportError(f"The report section of {cfg_path} is invalid: {key} (from --set "
                       f"{', '.join(repr(o) for o in given)}): {why}")
 

@@ -229,6 +229,7 @@ class RerunParams(rm.SeriesCloudParams):
     color_range: tuple[float, float] | None = Field(
         None, description="[low, high] of the colour map, low < high (null: the range seen so far)"
     )
+    point_radius: float | None = Field(None, gt=0, description="m (null: half the estimated spacing)")
 
     @field_validator("color_range")
     @classmethod
@@ -236,7 +237,6 @@ class RerunParams(rm.SeriesCloudParams):
         if v is not None and not v[0] < v[1]:  # it coloured every point the same, or the map upside down
             raise ValueError(f"color_range {list(v)} must be [low, high] with low < high")
         return v
-    point_radius: float | None = Field(None, gt=0, description="m (null: half the estimated spacing)")
 
 
 @SINKS.register
