@@ -106,9 +106,10 @@ def _note_lattice(res) -> None:
     from mpsframe.assembly.inspect import fill_lines, landing_lines, snap_lines
 
     scene, l0 = res.config.scene, res.config.numerics.l0
-    for line in fill_lines(scene, l0) + snap_lines(scene, l0) + landing_lines(res):
-        if line.split(None, 1)[1].startswith(("fluid[", "solids[", "outputs.", "the ")):
-            print("mpsframe: note: " + line.split(None, 1)[1], file=sys.stderr)
+    lattice = [line for line in fill_lines(scene, l0) + snap_lines(scene, l0)
+               if line.split(None, 1)[1].startswith(("fluid[", "solids["))]  # not their all-clear lines
+    for line in lattice + landing_lines(res):
+        print("mpsframe: note: " + line.split(None, 1)[1], file=sys.stderr)
 
 
 def _finish(summary: dict, stop, out: Path) -> int:
