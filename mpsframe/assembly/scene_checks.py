@@ -34,13 +34,16 @@ def check_scene_geometry(cfg: Config, lines: LineMap, source: str) -> None:
 
 def _check_the_domain_is_not_mostly_empty(cfg: Config, lines: LineMap, source: str) -> None:
     """ConfigError for a domain whose lattice (with its wall layers) holds more than
-    SITES_REFUSED sites and the fluid less than FLUID_SHARE_REFUSED of them: a domain
-    given in mm beside a tank in m.  The build visits every site before the first step,
-    and sat in it (32 min for 9.6e9 sites) saying only that it was still starting."""
-    n, domain = cfg.numerics, cfg.scene.domain
+    SITES_REFUSED sites and the fluid (its blocks, and what the inflows bring by the end)
+    less than FLUID_SHARE_REFUSED of them: a domain given in mm beside a tank in m.  The
+    build visits every site before the first step, and sat in it (32 min for 9.6e9
+    sites) saying only that it was still starting."""
+    n, domain, run = cfg.numerics, cfg.scene.domain, cfg.run
     margin = (n.wall_layers + n.dummy_layers) * n.l0
     sites = float(np.prod([(hi - lo + 2 * margin) / n.l0 + 1 for lo, hi in zip(domain.min, domain.max)]))
-    fluid = fluid_lattice_count(cfg.scene, n.l0)
+    faces = [(f, float(np.prod(np.subtract(f.max, f.min)))) for f in cfg.scene.inflows]  # the faces as given
+    fed = sum(f.volume_by(run.end_time, area) - f.volume_by(run.start_time, area) for f, area in faces)
+    fluid = fluid_lattice_count(cfg.scene, n.l0) + fed / n.l0 ** cfg.scene.dimension
     if sites <= SITES_REFUSED or fluid >= FLUID_SHARE_REFUSED * sites:
         return
     extent = " x ".join(f"{hi - lo:g}" for lo, hi in zip(domain.min, domain.max))

@@ -371,3 +371,22 @@ def test_a_misspelled_sink_parameter_is_one_paragraph_not_a_traceback(tmp_path, 
     msg = mps.assert_one_paragraph_error(err)
     assert code == 2
     assert "outputs.0.compresed" in msg and "The sink 'snapshots_npz' takes:" in msg and "compressed" in msg
+
+
+def test_a_large_domain_an_inflow_fills_is_not_refused_as_empty(tmp_path, mps):
+    """The share of the sites the fluid fills counts what the inflows bring by the end: a
+    channel fed through its face is not a domain given in mm.  1e9 sites here (a channel
+    of 600 km at l0 = 0.02 m, 0.6 m high), fed with 2e7 particles' worth (1 %) or with
+    a hundredth of that."""
+    import inflow_scenes
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.config import ConfigError
+
+    def scene(discharge):
+        data = inflow_scenes.channel(2, 0.02, velocity=None, discharge=discharge, length=600_000.0, end_time=1.0,
+                                     sections=())
+        return inflow_scenes.write(tmp_path / f"fed_{discharge:g}.yaml", data)
+
+    assert resolve_file(scene(8_000.0)).config.scene.inflows  # 8,000 m^2 by t = 1 s: 2e7 particles
+    with pytest.raises(ConfigError, match="the fluid fills 0.0.* % of them"):
+        resolve_file(scene(80.0))
