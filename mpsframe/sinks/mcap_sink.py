@@ -387,7 +387,8 @@ def recording_segments(paths: Path | Sequence[Path]) -> list[Path]:
             if m and f.is_file():
                 groups.setdefault(m["stem"], []).append((int(m["k"] or 0), f))
         if not groups:
-            raise RecordingError(f"{path}: the directory holds no .mcap recording.")
+            raise RecordingError(f"{path}: the directory holds no .mcap recording; a run records one with an "
+                                 "output of type mcap (outputs: [{type: mcap}]; `mpsframe info sink.mcap`).")
         if len(groups) > 1:
             names = ", ".join(f"{stem}.mcap" for stem in sorted(groups))
             raise RecordingError(f"{path}: the directory holds several recordings ({names}); name the file(s).")

@@ -112,7 +112,8 @@ def test_modules_import_without_optional_dependencies():
 @pytest.mark.parametrize("command", ["replay", "export"])
 def test_a_directory_without_one_recording_is_refused(tmp_path, capsys, command):
     assert main([command, str(tmp_path)]) == 2
-    assert "holds no .mcap recording" in " ".join(capsys.readouterr().err.split())
+    err = " ".join(capsys.readouterr().err.split())
+    assert "holds no .mcap recording; a run records one with an output of type mcap" in err  # how to get one
     for name in ("run.mcap", "other.mcap", "run.seg1.mcap"):
         (tmp_path / name).write_bytes(b"\x89MCAP0\r\n")
     assert main([command, str(tmp_path)]) == 2
