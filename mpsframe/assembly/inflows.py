@@ -45,8 +45,7 @@ def inflow_speeds(sim, t: float) -> float:
     best = 0.0
     for f, b in zip(sim.res.config.scene.inflows, sim.particles.inflows):
         if b.per_layer:
-            rate = f.rate_at(t, b.area)
-            best = max(best, rate / b.entry_area(rate))
+            best = max(best, b.entry_speed(f.rate_at(t, b.area)))
     return best
 
 

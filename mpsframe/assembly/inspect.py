@@ -173,10 +173,7 @@ def _peak_discharge(f) -> float:
 
 def _peak_speed(f, b) -> float:
     """The fastest the water of inflow ``f`` (buffer ``b``) enters, m/s."""
-    if f.velocity is not None:
-        return float(f.velocity)
-    peak = _peak_discharge(f)
-    return peak / b.entry_area(peak) if peak > 0 else 0.0
+    return b.entry_speed(f.rate_at(0.0, b.area) if f.velocity is not None else _peak_discharge(f))
 
 
 def inflow_step_lines(cfg, buffers) -> list[str]:

@@ -89,6 +89,12 @@ class InflowBuffer:
         area = below[self.entry_rows(rate, standing)] * self.l0 ** (self.across.shape[1] - 1)
         return float(area) if np.ndim(area) == 0 else area
 
+    def entry_speed(self, rate: float) -> float:
+        """Speed (m/s) at which the water enters at discharge ``rate``: the rate over the
+        area it enters through (``entry_area``); 0 where nothing enters."""
+        area = self.entry_area(rate)
+        return rate / area if rate > 0 and area > 0 else 0.0
+
     def area_into(self, rate: float, standing_depth: float) -> float:
         """Area (m^2, m in 2D) the water enters through at discharge ``rate`` into water
         standing ``standing_depth`` m deep downstream of the face (``entry_area``)."""
