@@ -29,7 +29,6 @@ from mpsframe.assembly.pipeline import Simulation, SolverStats
 from mpsframe.config.loader import override_reaches
 from mpsframe.core.fields import allocate
 from mpsframe.geometry.inflow import travelled_by
-from mpsframe.processes import is_mpsframe_process
 
 
 class ResumeError(rundir.RunDirError):
@@ -85,10 +84,11 @@ def load_resume_point(run_dir: Path, changes: tuple[str, ...] = ()) -> ResumePoi
     except (ValueError, KeyError, OSError, yaml.YAMLError) as exc:
         raise ResumeError(f"cannot resume {run_dir}: its {rundir.FINAL_STATE_FILE}, {rundir.SUMMARY_FILE} or "
                           f"{rundir.CONFIG_FILE} is unreadable ({exc}).") from None
+    pid = rundir.live_pid(previous)
+    if pid is not None:
+        raise ResumeError(f"cannot resume {run_dir}: it is still running (process {pid}); stop it first (Ctrl-C or "
+                          "SIGTERM saves its state) or wait for it to end.")
     if previous.get("status") == "running":
-        if is_mpsframe_process(previous.get("pid")):
-            raise ResumeError(f"cannot resume {run_dir}: it is still running (process {previous['pid']}); stop it "
-                              "first (Ctrl-C or SIGTERM saves its state) or wait for it to end.")
         previous = _as_killed(previous)
     if previous.get("status") == "failed" and not changes:
         raise ResumeError(f"cannot resume {run_dir}: that run failed ({previous.get('message', '')}); unchanged, "

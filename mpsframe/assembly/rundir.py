@@ -74,15 +74,24 @@ def check_run_dir(path: Path, overwrite: bool = False) -> None:
             "look like a previous run directory; choose another --out."
         )
     try:
-        previous = read_summary(path)
+        pid = live_pid(read_summary(path))
     except (OSError, ValueError):
-        previous = None
-    if isinstance(previous, dict) and previous.get("status") == "running" and is_mpsframe_process(previous.get("pid")):
+        pid = None
+    if pid is not None:
         raise RunDirError(
-            f"--overwrite refused: {path} is the run directory of a run still going (process "
-            f"{previous['pid']}); replacing it would delete the files that run is writing. Stop it first "
-            "(Ctrl-C or SIGTERM saves its state) or choose another --out."
+            f"--overwrite refused: {path} is the run directory of a run still going (process {pid}); replacing "
+            "it would delete the files that run is writing. Stop it first (Ctrl-C or SIGTERM saves its state) "
+            "or choose another --out."
         )
+
+
+def live_pid(summary: Any) -> int | None:
+    """The pid of the process still running the run whose summary.json is ``summary``: it
+    says "running" and its pid is an mpsframe process alive (processes.py); None for a run
+    that ended, or was killed (its summary says "running" too)."""
+    if isinstance(summary, Mapping) and summary.get("status") == "running" and is_mpsframe_process(summary.get("pid")):
+        return int(summary["pid"])
+    return None
 
 
 def create_run_dir(path: Path, overwrite: bool = False) -> Path:
