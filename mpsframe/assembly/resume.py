@@ -8,7 +8,9 @@ reads: neighbours, number densities, the free surface and the PPE are recomputed
 from x and v each step, and p is only the solver's first guess.  The walls are
 rebuilt from the config and checked against the saved ones, so a change of geometry is
 refused instead of silently continued; ``--set`` may change stages, physics, run,
-outputs and report keys but not the scene (``check_scene_kept``), and each segment of
+outputs and report keys but not the scene (``check_scene_kept``; an inflow's discharge
+only after the stopped time, as its buffer's travel is the rate's integral up to it),
+and each segment of
 the summary lists the changes it ran with.  The continued run appends to the same gauge
 series and snapshot index, so the run directory reads as one record.
 """
@@ -22,11 +24,13 @@ from typing import Any
 
 import numpy as np
 import yaml
+from pydantic import ValidationError
 
 from mpsframe.assembly import rundir
 from mpsframe.assembly.inflows import entered_by_layers
 from mpsframe.assembly.pipeline import Simulation, SolverStats
 from mpsframe.config.loader import override_reaches
+from mpsframe.config.models import Inflow
 from mpsframe.core.fields import allocate
 from mpsframe.geometry.inflow import travelled_by
 
@@ -121,12 +125,44 @@ def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
         if changed is None:
             continue
         by = next((c for c in point.changes if override_reaches(c, changed)), None)
+        rate = _RATE_KEY.fullmatch(changed)
+        if rate is not None:
+            differs = _inflow_rate_change(point, config, int(rate.group(1)))
+            if differs is None:
+                continue
+            raise ResumeError(
+                f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes the rate of "
+                f"scene.inflows.{rate.group(1)} before the stopped run's time t = {point.t:g} s ({differs}). Its "
+                "buffer stands where the rate fed it up to then, so a resumed run may change a discharge hydrograph only "
+                "after that time, keeping its points before it (a constant discharge: add [t, Q] points that hold "
+                "it to then); start a new run ('mpsframe run') to change the rate from the start.")
         raise ResumeError(
             f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes {changed}, which a "
             "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
             "dummy_layers, and the recorded series are laid out by the scene's sites. It may change the stages, "
-            "physics, run, outputs and report keys, scene.domain.remove_outside and the gauges' and probes' "
-            "reference data; start a new run ('mpsframe run') to change the scene.")
+            "physics, run, outputs and report keys, scene.domain.remove_outside, the gauges' and probes' "
+            "reference data and an inflow's discharge after the stopped run's time; start a new run "
+            "('mpsframe run') to change the scene.")
+
+
+# an inflow's rate: may change past the resumed time (the buffer's travel is its integral up to then)
+_RATE_KEY = re.compile(r"scene\.inflows\.(\d+)\.(?:discharge|velocity)(?:\.\d+)?")
+
+
+def _inflow_rate_change(point: ResumePoint, config: dict[str, Any], k: int) -> str | None:
+    """Where inflow ``k`` of ``config`` feeds at another rate than the stopped run's did
+    before its time (``t = .. s: Q against Q``), or None where the two agree up to it."""
+    try:
+        saved, new = (Inflow.model_validate(c["scene"]["inflows"][k]) for c in (point.config, config))
+    except (ValidationError, KeyError, IndexError, TypeError):  # a config of an older mpsframe
+        return "its inflow no longer reads as one"
+    t = saved.first_rate_difference(new, point.t)
+    if t is None:
+        return None
+    unit = "m/s" if saved.velocity is not None else "m^3/s" if len(saved.min) == 2 else "m^2/s"
+    return (f"{saved.name!r} fed {saved.rate_at(t, 1.0):g} {unit} at t = {t:g} s in the stopped run, in this one "
+            f"{new.rate_at(t, 1.0):g}" + ("" if (saved.velocity is None) == (new.velocity is None)
+                                          else ", one by velocity and the other by discharge"))
 
 
 def _at(data: Any, dotted: str) -> Any:

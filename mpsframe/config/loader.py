@@ -260,16 +260,20 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
     return "invalid config: " + "; ".join(parts) + tail + "."
 
 
-def inline_hydrograph_files(data: dict[str, Any], base_dir: Path, lines: LineMap, source: str) -> None:
-    """Put the rows of every inflow ``discharge`` given as a file name (relative to
-    ``base_dir``, the scene file's folder) in place of the name
-    (mpsframe/config/hydrograph_file.py)."""
+def inline_hydrograph_files(data: dict[str, Any], base_dir: Path, lines: LineMap, source: str,
+                            overrides: Iterable[str] = ()) -> None:
+    """Put the rows of every inflow ``discharge`` given as a file name in place of the name
+    (mpsframe/config/hydrograph_file.py): relative to ``base_dir``, the scene file's
+    folder, or, where a ``--set`` of ``overrides`` gave it, to the current directory, as
+    every other file named on the command line (a resumed run's scene file is the run
+    directory's config.resolved.yaml)."""
     scene = data.get("scene")
     inflows = scene.get("inflows") if isinstance(scene, dict) else None
     for k, inflow in enumerate(inflows if isinstance(inflows, list) else []):
         if isinstance(inflow, dict) and isinstance(inflow.get("discharge"), str):
+            typed = any(override_reaches(item, f"scene.inflows.{k}.discharge") for item in overrides)
             try:
-                inflow["discharge"] = read_hydrograph(base_dir / inflow["discharge"])
+                inflow["discharge"] = read_hydrograph((Path.cwd() if typed else base_dir) / inflow["discharge"])
             except HydrographFileError as exc:
                 where = format_location(("scene", "inflows", k, "discharge"), lines, source)
                 raise ConfigError(f"invalid config: {where}: {exc}.") from None
@@ -294,7 +298,7 @@ def load_config(path: Path, overrides: Iterable[str] = (),
         return format_location(key, lines, Path(path).name)
 
     data = {k: (v if k == "parameters" else substitute_parameters(v, params, (k,), locate)) for k, v in data.items()}
-    inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name)
+    inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name, overrides)
     try:
         cfg = Config.model_validate(data)
     except ValidationError as err:

@@ -206,6 +206,20 @@ class Inflow(Strict):
             return self.rate_at(0.0, area) * t
         return self._integral_to(t) - self._integral_to(0.0)
 
+    def first_rate_difference(self, other: "Inflow", until: float) -> float | None:
+        """The earliest knot of either rate, or end, in [0, ``until``] (s) at which ``other``
+        feeds at another rate than this inflow, or None where the two agree over the whole
+        interval (a hydrograph may change past a resumed run's time).  Both rates are
+        piecewise linear, so agreeing at every knot and at both ends they agree throughout."""
+        if (self.velocity is None) != (other.velocity is None):
+            return 0.0
+        knots = [0.0, until] + [float(t) for f in (self, other) for t in f.hydrograph_table()[0] if 0.0 < t < until]
+        for t in sorted(set(knots)):
+            a, b = self.rate_at(t, 1.0), other.rate_at(t, 1.0)
+            if abs(a - b) > 1e-12 * max(abs(a), abs(b), 1e-300):
+                return t
+        return None
+
     def hydrograph_table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, Q, the volume since the first point at each t) of the hydrograph as arrays,
         built once while ``discharge`` is the same list (a long station record is then read

@@ -270,8 +270,49 @@ def test_a_resumed_run_keeps_the_inflows_rate(tmp_path):
     split = tmp_path / "split"
     split.mkdir()
     assert run_simulation(resolve_file(scene), split, progress=False)["status"] == "completed"
-    change = "scene.inflows.0.velocity=1.0"
-    with pytest.raises(ResumeError, match=r"changes scene\.inflows\.0\.velocity, which a resumed run keeps"):
-        run_simulation(resolve_file(split / rundir.CONFIG_FILE, [change, "run.end_time=0.2"]), split,
-                       progress=False, resume=load_resume_point(split, (change,)))
+    for changes, said in ((["scene.inflows.0.velocity=1.0"],
+                           "'inlet' fed 0.5 m/s at t = 0 s in the stopped run, in this one 1"),
+                          (["scene.inflows.0.velocity=null", "scene.inflows.0.discharge=0.05"],
+                           "one by velocity and the other by discharge")):
+        with pytest.raises(ResumeError, match=r"--set scene\.inflows\.0\.velocity=\S+ changes the rate of "
+                                              r"scene\.inflows\.0 before the stopped run's time t = 0\.1 s") as err:
+            run_simulation(resolve_file(split / rundir.CONFIG_FILE, [*changes, "run.end_time=0.2"]), split,
+                           progress=False, resume=load_resume_point(split, tuple(changes)))
+        assert said in str(err.value)
     assert rundir.read_summary(split)["status"] == "completed"
+
+
+@pytest.mark.parametrize("entry", ["face", "critical"])
+def test_a_resumed_run_takes_a_hydrograph_changed_after_its_time(tmp_path, entry):
+    """A flood continued with a new forecast: the hydrograph may change past the stopped
+    run's time, and the run then ends where a run fed the new one from the start ends;
+    a change before that time is refused, naming the time."""
+    held = [[0.0, 0.0], [0.3, 0.08], [0.45, 0.08]]  # HYDROGRAPH up to 0.3 s, then held at its peak
+    data = inflow_scenes.channel(2, L0, velocity=None, discharge=HYDROGRAPH, end_time=0.45)
+    data["scene"]["inflows"][0]["entry"] = entry
+    (tmp_path / "whole").mkdir()
+    (tmp_path / "split").mkdir()
+    whole = run_simulation(resolve_file(inflow_scenes.write(tmp_path / "whole.yaml", data)), tmp_path / "whole",
+                           progress=False)
+    data["scene"]["inflows"][0]["discharge"] = held
+    split = tmp_path / "split"
+    first = run_simulation(resolve_file(inflow_scenes.write(tmp_path / "held.yaml", data)), split, progress=False,
+                           max_steps=40)
+    assert first["status"] == "stopped" and first["t_reached"] < 0.3
+    before = "scene.inflows.0.discharge=[[0.0, 0.0], [0.1, 0.01], [0.45, 0.08]]"
+    with pytest.raises(ResumeError, match=r"changes the rate of scene\.inflows\.0 before the stopped run's time .*"
+                                          r"'inlet' fed 0\.0266667 m\^2/s at t = 0\.1 s in the stopped run, in "
+                                          r"this one 0\.01"):
+        run_simulation(resolve_file(split / rundir.CONFIG_FILE, [before]), split, progress=False,
+                       resume=load_resume_point(split, (before,)))
+    after = f"scene.inflows.0.discharge={HYDROGRAPH}"
+    second = run_simulation(resolve_file(split / rundir.CONFIG_FILE, [after]), split, progress=False,
+                            resume=load_resume_point(split, (after,)))
+    assert second["status"] == "completed" and second["steps"] == whole["steps"]
+    # the new hydrograph's 0.02175 m^2 by 0.45 s (its fall to 0.05 m^2/s), to one layer, not the held 0.024
+    entered = second["injected_particles"] * L0**2
+    assert second["injected_particles"] == whole["injected_particles"]
+    assert abs(entered - 0.02175) <= 5 * L0**2 + 1e-12 and entered < 0.024
+    with np.load(tmp_path / "whole" / rundir.FINAL_STATE_FILE) as a, np.load(split / rundir.FINAL_STATE_FILE) as b:
+        for key in ("x", "v", "p", "type", "inflow"):
+            np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)

@@ -112,6 +112,24 @@ def test_a_hydrograph_file_beside_the_scene_is_read_into_the_config(mps, tmp_pat
     assert "flood.csv" not in res.to_yaml() and "- 0.08" in res.to_yaml()
 
 
+def test_a_hydrograph_file_named_by_set_is_read_from_the_current_directory(tmp_path, monkeypatch):
+    """A file typed on the command line is where the user stands, as --out is; so a
+    resumed run, whose scene file is its run directory's config, takes a new forecast
+    from where it is typed.  The scene file's own names stay beside it."""
+    from mpsframe.assembly.resolve import resolve_file
+
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "here").mkdir()
+    (tmp_path / "cases" / "flood.csv").write_text(HYDROGRAPH_CSV)
+    (tmp_path / "here" / "forecast.csv").write_text("t,q\n0,0\n3,0.05\n")
+    scene = inflow_scenes.write(tmp_path / "cases" / "channel.yaml",
+                                inflow_scenes.channel(2, 0.02, velocity=None, discharge="flood.csv"))
+    monkeypatch.chdir(tmp_path / "here")
+    assert resolve_file(scene).config.scene.inflows[0].discharge == [[0.0, 0.0], [2.0, 0.08], [8.0, 0.0]]
+    typed = resolve_file(scene, ["scene.inflows.0.discharge=forecast.csv"])
+    assert typed.config.scene.inflows[0].discharge == [[0.0, 0.0], [3.0, 0.05]]
+
+
 @pytest.mark.parametrize("text, needle", [
     (None, "flood.csv does not exist"),
     ("t,q\n0,0\n1,abc\n", "flood.csv, line 3: expected two numbers 't, Q', got '1,abc'"),
