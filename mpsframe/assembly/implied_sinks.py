@@ -1,6 +1,7 @@
 """The CSV outputs a run adds on its own for the sites its scene declares."""
 from __future__ import annotations
 
+from mpsframe.sinks.base import ScheduleClock
 from mpsframe.sinks.discharge_csv import DischargeCsv, DischargeCsvParams
 from mpsframe.sinks.gauges_csv import GaugesCsv, GaugesCsvParams
 from mpsframe.sinks.inflow_csv import InflowCsv, InflowCsvParams
@@ -22,3 +23,17 @@ def implied_sinks(cfg, sinks) -> list:
     every = cfg.run.gauge_interval
     return [sink(params(every_s=every)) for sink, params, key in _IMPLIED
             if getattr(cfg.scene, key) and sink.name not in names]
+
+
+def output_intervals(cfg, sinks) -> list[tuple[str, float]]:
+    """``(who, every_s)`` for each output of the run that samples every ``every_s`` of
+    simulated time (s), the ones it adds on its own first: the run lands on each of
+    those times, so the shortest of them caps its step (``Simulation.choose_dt``)."""
+    named = ([(f"the {s.name} output the run adds for scene.{IMPLIED_FOR[s.name]} (run.gauge_interval)", s)
+              for s in implied_sinks(cfg, sinks)] + [(f"outputs.{k} ('{s.name}')", s) for k, s in enumerate(sinks)])
+    out = []
+    for who, sink in named:
+        every = ScheduleClock(sink.params, default_every_s=cfg.run.gauge_interval).every_s
+        if every is not None:
+            out.append((who, every))
+    return out

@@ -19,14 +19,13 @@ from pydantic_core import PydanticUndefined
 from mpsframe.assembly import compile_ahead, rundir
 from mpsframe.assembly.memory import (COMPILE_HELPER_MIB, FIRST_RUN_COMPILE_MIB, MIB, RUNTIME_BASELINE_MIB, first_run_extra_mib,
                                       helper_fits, memory_estimate, memory_for_this_run_mib, memory_warning)
-from mpsframe.assembly.implied_sinks import IMPLIED_FOR, implied_sinks
+from mpsframe.assembly.implied_sinks import IMPLIED_FOR, implied_sinks, output_intervals
 from mpsframe.assembly.pipeline import viscous_dt_limit
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.core.fields import FLUID
 from mpsframe.geometry.lattice import (axis_aligned_faces, block_layers, face_on_lattice, layers_held, top_layer,
                                        window_sum_range)
 from mpsframe.geometry.sections import SectionGeometry
-from mpsframe.sinks.base import ScheduleClock
 from mpsframe.sinks.registry import SINKS
 from mpsframe.stages.registry import REGISTRIES, STAGE_KINDS
 from mpsframe.stages.solver.numba_kernels import keeps_to_one_thread
@@ -56,13 +55,9 @@ def landing_lines(res: Resolved) -> list[str]:
     interval becomes the longest step, and the run takes that many more steps."""
     cfg = res.config
     dt, span = cfg.numerics.dt, cfg.run.end_time - cfg.run.start_time
-    implied = implied_sinks(cfg, res.sinks)
-    named = ([(f"the {s.name} output the run adds for scene.{IMPLIED_FOR[s.name]} (run.gauge_interval)", s) for s in implied]
-             + [(f"outputs.{k} ('{s.name}')", s) for k, s in enumerate(res.sinks)])
     lines = []
-    for who, sink in named:
-        every = ScheduleClock(sink.params, default_every_s=cfg.run.gauge_interval).every_s
-        if every is not None and every < dt * (1.0 - 1e-9):
+    for who, every in output_intervals(cfg, res.sinks):
+        if every < dt * (1.0 - 1e-9):
             lines.append(f"landing    {who} every {every:g} s is shorter than numerics.dt = {dt:g} s: the run lands "
                          f"on each of its times, so no step is longer than {every:g} s (about {span / every:.3g} "
                          f"steps where {span / dt:.3g} would do); give it an interval of at least dt, or "

@@ -50,7 +50,8 @@ def fluid_minimum_mib(cfg) -> float:
     shipped configs holds 1.8-3.0 times this (tests/assembly/test_memory_estimate.py), so
     a run this exceeds the machine's memory cannot fit."""
     from mpsframe.assembly.context import scene_context
-    from mpsframe.assembly.pipeline import list_radii
+    from mpsframe.assembly.implied_sinks import output_intervals
+    from mpsframe.assembly.pipeline import list_radii, viscous_dt_limit
     from mpsframe.core.lattice import stencil_offsets
 
     scene, l0 = cfg.scene, cfg.numerics.l0
@@ -81,7 +82,8 @@ def memory_estimate(sim) -> dict[str, float]:
     largest radius + skin) x 4 B, plus the stages' list restricted to their radii where
     it is shorter, and both again without the skin; the skin taken as the pipeline's
     common one, 2 dt (u + g dt) with u = sqrt(2 g H) for the domain height H, and dt cut
-    by the Courant limit at that speed (a skin per particle gives shorter lists, down to
+    as the run cuts it: by the viscous limit, the shortest output interval and the Courant
+    limit at that speed (a skin per particle gives shorter lists, down to
     half in a developed 3D flow); the search's buffers, which hold the lists a second time
     while it copies them out; the positions the list was built at and the skins.  PPE
     matrix: fluid rows x (1 + lattice points within re_laplacian) x 12 B (wall particles
@@ -91,7 +93,8 @@ def memory_estimate(sim) -> dict[str, float]:
     sink writes while the solver hands over the next; ``sink_frames_worst`` is every
     sink's queue full, when a sink falls behind).
     With inflows, the fluid they bring by run.end_time is counted as if none left."""
-    from mpsframe.assembly.pipeline import list_radii
+    from mpsframe.assembly.implied_sinks import output_intervals
+    from mpsframe.assembly.pipeline import list_radii, viscous_dt_limit
     from mpsframe.core.lattice import stencil_offsets
 
     ctx, cfg = sim.ctx, sim.res.config
@@ -101,7 +104,8 @@ def memory_estimate(sim) -> dict[str, float]:
     g = float(math.sqrt(sum(c * c for c in cfg.physics.gravity)))
     height = cfg.scene.domain.max[-1] - cfg.scene.domain.min[-1]
     speed = math.sqrt(2.0 * g * height)  # the fastest flow the domain's height allows (m/s)
-    dt = cfg.numerics.dt
+    dt = min([cfg.numerics.dt, viscous_dt_limit(cfg.numerics.l0, ctx.nu)]  # the longest step the run takes
+             + [every for _, every in output_intervals(cfg, sim.res.sinks)])  # it lands on each output's time
     if cfg.numerics.courant is not None and speed > 0:  # as choose_dt cuts it at that speed (none without gravity)
         dt = min(dt, cfg.numerics.courant * cfg.numerics.l0 / speed)
     skin = 2.0 * dt * (speed + g * dt)

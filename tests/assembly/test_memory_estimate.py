@@ -52,6 +52,22 @@ def test_estimate_bounds_what_one_step_allocates(config, overrides):
     assert 1.0 <= mem["ppe_nnz"] / nnz < 2.5, (mem["ppe_nnz"], nnz)
 
 
+def test_the_estimate_takes_the_step_the_run_takes():
+    """numerics.dt = 0.1 s typed for 0.001 s without a Courant limit: the run still steps
+    0.005 s, landing on every gauge sample, and the skin is sized by that step.  Sized by
+    dt, the estimate said 450 MiB of neighbour list (73,820 candidates a particle, a skin
+    of 0.756 m) for 800 particles; the viscous limit cuts the step as well."""
+    plain = ["numerics.courant=null", "numerics.dt=0.005"]
+    typo = ["numerics.courant=null", "numerics.dt=0.1"]
+    viscous = ["numerics.courant=null", "numerics.dt=0.1", "physics.nu=1.0", "run.gauge_interval=0.1",
+               "outputs=[]"]  # 0.2 l0^2 / nu = 5e-6 s
+    tiny = ["numerics.courant=null", "numerics.dt=5e-6"]
+    sizes = [memory_estimate(build_simulation(resolve_file(CONFIGS / "collapse2d.yaml", o)))
+             for o in (plain, typo, viscous, tiny)]
+    assert sizes[1]["skin_m"] == sizes[0]["skin_m"] and sizes[1]["neighbour_list"] == sizes[0]["neighbour_list"]
+    assert sizes[2]["skin_m"] == sizes[3]["skin_m"] < sizes[0]["skin_m"]
+
+
 @pytest.mark.parametrize("config, overrides", [
     ("collapse2d.yaml", []),
     ("bend90.yaml", ["numerics.l0=0.1"]),
