@@ -72,6 +72,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     if not out.parent.is_dir():
         return _fail(f"mpsframe export: the output's folder {out.parent} does not exist; create it or name "
                      "another (--rrd OUT.rrd).", BAD_INPUT)
+    refusal = _output_refusal(out, args.recording, args.overwrite)
+    if refusal:
+        return _fail(f"mpsframe export: {refusal}", BAD_INPUT)
     counts = export_rrd(args.recording, out, color_by=args.color_by)
     extra = "".join(f", {counts[k]} {what} samples" for k, what in (("gauge_velocity", "gauge velocity"),
                                                                         ("discharges", "discharge"),
@@ -79,6 +82,26 @@ def cmd_export(args: argparse.Namespace) -> int:
                                                                         ("inflows", "inflow")) if counts[k])
     print(f"wrote {out}: {counts['clouds']} clouds, {counts['gauges']} gauge samples{extra}")
     return 0
+
+
+def _output_refusal(out: Path, recordings: list[Path], overwrite: bool) -> str:
+    """Why ``export`` must not write ``out`` ('' where it may): one of the recordings it
+    reads (the writer opens it first, and the recording was lost), or a file that is
+    there already, unless it is an earlier export (``*.export.rrd``) or ``overwrite``:
+    a run directory's own files (the rerun sink's run.rrd, its CSV series) stay."""
+    from mpsframe.sinks.mcap_sink import recording_segments
+
+    if not out.exists():
+        return ""
+    read = next((p for p in recording_segments(recordings) if p.exists() and p.samefile(out)), None)
+    if read is not None:
+        return (f"the output {out} is the recording {read} it reads; writing it would destroy that recording. "
+                "Name another file (--rrd OUT.rrd).")
+    if out.name.endswith(".export.rrd") or overwrite:
+        return ""
+    return (f"the output {out} is there already and is not an earlier export (*.export.rrd); a run directory's "
+            "own files (the rerun output's run.rrd, its CSV series) are not written over. Name another file "
+            "(--rrd OUT.rrd), or pass --overwrite to replace it.")
 
 
 def _positive_or_zero(text: str) -> float:
@@ -142,6 +165,8 @@ def register_commands(subparsers) -> None:
     e.add_argument("--rrd", type=Path, default=None, metavar="OUT.rrd",
                    help="output (default: <name>.export.rrd beside the input, run.export.rrd in a run directory)")
     e.add_argument("--color-by", choices=["speed", "pressure", "type", "none"], default="speed")
+    e.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --rrd file that is not an earlier export (never a recording it reads)")
     e.set_defaults(func=cmd_export, command="export")
 
 

@@ -42,6 +42,38 @@ def test_export_refuses_an_output_it_cannot_write(tmp_path, capsys, out, needle)
     assert needle.format(tmp=tmp_path) in err and "Traceback" not in err
 
 
+def test_export_writes_over_no_recording_it_reads_and_no_file_of_the_run(tmp_path, capsys):
+    """``--rrd run.mcap`` opened the recording for writing before reading it: the MCAP
+    was lost and the export then said it was not one.  An existing file that is no
+    earlier export (a run's CSV, the rerun output's run.rrd) was written over too."""
+    import _synth as S
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink, recording_segments
+
+    pytest.importorskip("mcap_ros2")
+    pytest.importorskip("rerun")
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, 10), [S.frame(0, 10, 2)])
+    recording = tmp_path / "run.mcap"
+    kept = recording.read_bytes()
+    for target in (recording, tmp_path / "." / "run.mcap"):
+        for extra in ([], ["--overwrite"]):
+            assert main(["export", str(tmp_path), "--rrd", str(target), *extra]) == 2
+            err = " ".join(capsys.readouterr().err.split())
+            assert "is the recording" in err and "it reads; writing it would destroy that recording" in err
+            assert recording.read_bytes() == kept
+    (tmp_path / "gauges.csv").write_text("t_s,g\n0,0.1\n")
+    (tmp_path / "run.rrd").write_bytes(b"RRF2 the rerun output's own")
+    for name in ("gauges.csv", "run.rrd"):
+        before = (tmp_path / name).read_bytes()
+        assert main(["export", str(recording), "--rrd", str(tmp_path / name)]) == 2
+        assert "is there already and is not an earlier export" in " ".join(capsys.readouterr().err.split())
+        assert (tmp_path / name).read_bytes() == before
+    assert main(["export", str(recording), "--rrd", str(tmp_path / "run.rrd"), "--overwrite"]) == 0
+    assert (tmp_path / "run.rrd").read_bytes()[:3] == b"RRF" and (tmp_path / "run.rrd").stat().st_size > 100
+    for _ in range(2):  # an earlier export is replaced without asking
+        assert main(["export", str(recording)]) == 0
+    assert (tmp_path / "run.export.rrd").is_file() and recording_segments(tmp_path) == [recording]
+
+
 @pytest.mark.parametrize("command", ["replay", "export"])
 def test_missing_file(tmp_path, capsys, command):
     missing = tmp_path / "nope.mcap"
