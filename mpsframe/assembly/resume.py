@@ -121,28 +121,33 @@ def check_scene_kept(point: ResumePoint, config: dict[str, Any]) -> None:
         saved, new = _at(point.config, kept), _at(config, kept)
         if saved is None:
             continue
-        changed = next((p for p in _differences(saved, new, kept) if not _is_free(p)), None)
-        if changed is None:
-            continue
-        by = next((c for c in point.changes if override_reaches(c, changed)), None)
-        rate = _RATE_KEY.fullmatch(changed)
-        if rate is not None:
-            differs = _inflow_rate_change(point, config, int(rate.group(1)))
-            if differs is None:
-                continue
-            raise ResumeError(
-                f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes the rate of "
-                f"scene.inflows.{rate.group(1)} before the stopped run's time t = {point.t:g} s ({differs}). Its "
-                "buffer stands where the rate fed it up to then, so a resumed run may change a discharge hydrograph only "
-                "after that time, keeping its points before it (a constant discharge: add [t, Q] points that hold "
-                "it to then); start a new run ('mpsframe run') to change the rate from the start.")
+        for changed in _differences(saved, new, kept):
+            if not _is_free(changed):
+                _refuse_change(point, config, changed)
+
+
+def _refuse_change(point: ResumePoint, config: dict[str, Any], changed: str) -> None:
+    """ResumeError for the kept key ``changed`` (a dotted path), unless it is an inflow's
+    rate that agrees with the stopped run's up to its time."""
+    by = next((c for c in point.changes if override_reaches(c, changed)), None)
+    rate = _RATE_KEY.fullmatch(changed)
+    if rate is not None:
+        differs = _inflow_rate_change(point, config, int(rate.group(1)))
+        if differs is None:
+            return
         raise ResumeError(
-            f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes {changed}, which a "
-            "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
-            "dummy_layers, and the recorded series are laid out by the scene's sites. It may change the stages, "
-            "physics, run, outputs and report keys, scene.domain.remove_outside, the gauges' and probes' "
-            "reference data and an inflow's discharge after the stopped run's time; start a new run "
-            "('mpsframe run') to change the scene.")
+            f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes the rate of "
+            f"scene.inflows.{rate.group(1)} before the stopped run's time t = {point.t:g} s ({differs}). Its "
+            "buffer stands where the rate fed it up to then, so a resumed run may change a discharge hydrograph "
+            "only after that time, keeping its points before it (a constant discharge: add [t, Q] points that "
+            "hold it to then); start a new run ('mpsframe run') to change the rate from the start.")
+    raise ResumeError(
+        f"cannot resume {point.run_dir}: {f'--set {by}' if by else 'its config'} changes {changed}, which a "
+        "resumed run keeps: the saved particles were built from the scene, numerics.l0, wall_layers and "
+        "dummy_layers, and the recorded series are laid out by the scene's sites. It may change the stages, "
+        "physics, run, outputs and report keys, scene.domain.remove_outside, the gauges' and probes' "
+        "reference data and an inflow's discharge after the stopped run's time; start a new run "
+        "('mpsframe run') to change the scene.")
 
 
 # an inflow's rate: may change past the resumed time (the buffer's travel is its integral up to then)

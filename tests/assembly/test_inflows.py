@@ -306,6 +306,11 @@ def test_a_resumed_run_takes_a_hydrograph_changed_after_its_time(tmp_path, entry
         run_simulation(resolve_file(split / rundir.CONFIG_FILE, [before]), split, progress=False,
                        resume=load_resume_point(split, (before,)))
     after = f"scene.inflows.0.discharge={HYDROGRAPH}"
+    moved = "scene.sections.0.position=[0.6]"  # the rate's change allowed does not let a later key through
+    with pytest.raises(ResumeError, match=r"--set scene\.sections\.0\.position=\[0\.6\] changes "
+                                          r"scene\.sections\.0\.position, which a resumed run keeps"):
+        run_simulation(resolve_file(split / rundir.CONFIG_FILE, [after, moved]), split, progress=False,
+                       resume=load_resume_point(split, (after, moved)))
     second = run_simulation(resolve_file(split / rundir.CONFIG_FILE, [after]), split, progress=False,
                             resume=load_resume_point(split, (after,)))
     assert second["status"] == "completed" and second["steps"] == whole["steps"]
