@@ -397,6 +397,8 @@ def _read_status(path: Path, config: dict, gauge_t, snaps) -> RunStatus:
     t_reached = summary.get("t_reached", t_last)
     end = summary.get("end_time", end_cfg)
     t_reached = float(t_reached) if t_reached is not None else None
+    if status == "running" and t_last is not None:  # its summary is of the start or the last checkpoint
+        t_reached = t_last if t_reached is None else max(t_reached, t_last)
     end = float(end) if end is not None else None
     short = (t_reached is not None and end is not None and t_reached < end - (1e-6 * abs(end) + 1e-9))
     partial = status != "completed" or short

@@ -254,6 +254,28 @@ def test_a_running_record_says_whether_its_process_is_alive(run2d_stopped):
         going.wait()
 
 
+def test_a_running_record_reaches_as_far_as_its_series(run2d_stopped):
+    """A run still going (or killed) last wrote summary.json at its start or a checkpoint,
+    while its gauges and snapshots went on: the report said "simulated to t = 1.318 s"
+    and "the record ends at t = 2.366 s, and its last snapshot (t = 3.0000 s)", and
+    shaded the series beyond as not simulated."""
+    import json
+
+    from mpsframe.report.rundir import open_run_dir
+
+    stopped = open_run_dir(run2d_stopped).status
+    t_series = stopped.t_reached
+    summary = json.loads((run2d_stopped / "summary.json").read_text())
+    (run2d_stopped / "summary.json").write_text(json.dumps({**summary, "status": "running", "t_reached": 4.0,
+                                                            "pid": None}))
+    status = open_run_dir(run2d_stopped).status
+    assert status.partial and status.t_reached == t_series > 4.0
+    assert f"simulated to t = {t_series:.3f} s of end_time" in status.note
+    # a stopped run's summary was written at its end: it is taken as it is
+    (run2d_stopped / "summary.json").write_text(json.dumps({**summary, "t_reached": 4.0}))
+    assert open_run_dir(run2d_stopped).status.t_reached == 4.0
+
+
 def test_the_gauges_and_snapshots_are_read_where_the_outputs_put_them(run2d, gauge_shift_s):
     """A run whose outputs name another gauge file and snapshot folder: the report read
     gauges.csv and snapshots/ only, said there were none and drew no gauge or snapshot."""
