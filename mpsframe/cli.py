@@ -5,7 +5,8 @@ an unexpected error (traceback shown); 2 invalid config, unknown stage or sink, 
 optional dependency, or a file problem (one paragraph, nothing written); 3 the run
 stopped on a step failure (NaN, a particle leaving the domain, no PPE convergence)
 after writing what it computed; 130 / 143 stopped by SIGINT / SIGTERM after closing
-every output.  Heavy modules are imported only by the command that needs them.
+every output; 141 the reader of its standard output went (``mpsframe schema | head``),
+quietly (``mpsframe report`` writes its files on).  Heavy modules are imported only by the command that needs them.
 """
 from __future__ import annotations
 
@@ -267,7 +268,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mpsframe", description="Config-driven modified-MPS particle simulator for free-surface flow.",
         epilog="exit codes: 0 done, 1 output/internal failure, 2 invalid input, 3 step failure, "
-               "130/143 stopped by SIGINT/SIGTERM")
+               "130/143 stopped by SIGINT/SIGTERM, 141 its output's reader closed the pipe")
     parser.add_argument("--version", "-V", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -348,6 +349,9 @@ def main(argv: list[str] | None = None) -> int:
         return error(problem)
     try:
         return args.func(args)
+    except BrokenPipeError:  # `mpsframe schema | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit's flush stays quiet
+        return 128 + signal.SIGPIPE
     except _user_errors() as exc:
         return error(_explain(exc))
     except KeyboardInterrupt:

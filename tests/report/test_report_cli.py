@@ -133,3 +133,25 @@ def test_a_full_disk_while_writing_is_one_paragraph(run2d, tmp_path, capsys, mon
     err = capsys.readouterr().err
     _one_paragraph(err)
     assert f"writing the report into {tmp_path / 'r'} failed" in err and "No space left on device" in err
+
+
+def test_a_reader_that_stops_early_does_not_stop_the_report(run2d, tmp_path, mps):
+    """`mpsframe report RUN | head -1`: the log's next line met the closed pipe, and the
+    report stopped after its first figure, exit 2, "writing the report ... failed
+    (Broken pipe)".  Its files are all written now, exit 0, nothing on stderr."""
+    proc = mps.popen_cli("report", run2d, "--out", tmp_path / "rep")
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=300)
+    assert first.startswith(("PARTIAL record", "Complete record")) and proc.returncode == 0 and err == ""
+    assert (tmp_path / "rep" / "metrics.md").is_file() and (tmp_path / "rep" / "gauges.png").is_file()
+
+
+def test_a_closed_pipe_ends_the_command_quietly(mps):
+    """`mpsframe schema | head -1` said "a file could not be read or written: Broken pipe"
+    and exited 2, as if the input were bad: the reader only had what it wanted."""
+    proc = mps.popen_cli("schema")
+    proc.stdout.readline()
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 141 and err == ""
