@@ -31,7 +31,7 @@ from mpsframe.assembly.memory import first_run_extra_mib, helper_fits, memory_es
 from mpsframe.assembly.outputs import OutputFailure, Outputs
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
-from mpsframe.assembly.progress import Progress, SlowStartNotice, isatty
+from mpsframe.assembly.progress import Progress, ReaderTolerantStream, SlowStartNotice, isatty
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.assembly.resume import ResumeError, ResumePoint, check_scene_kept, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
@@ -147,7 +147,7 @@ def run_simulation(
     clock = RunClock(time.perf_counter(), process_age_s() if startup_from_process_start else None)
     if resume is not None:
         clock.steps_before, clock.previous, clock.changes = resume.step, resume.previous, resume.changes
-    stream = stream or sys.stderr
+    stream = ReaderTolerantStream(stream or sys.stderr)
     run_dir = Path(run_dir)
     cfg = res.config
     stop = stop or StopRequest()

@@ -130,3 +130,27 @@ def test_the_notice_says_whether_numba_is_compiling():
         time.sleep(1.0)
         assert notice.cancel() is True
         assert expected in " ".join(buf.getvalue().split()), buf.getvalue()
+
+
+def test_a_run_goes_on_when_the_reader_of_its_status_lines_goes(tmp_path, mps, monkeypatch):
+    """`mpsframe run ... 2>&1 | head -1`: the first status line after head had gone met
+    the closed pipe, and the run was marked failed ("writing the run directory failed
+    after step 424: Broken pipe"). It completes now, and writes nothing more there."""
+    from mpsframe.assembly import progress as progress_module
+    from mpsframe.assembly import rundir
+    from mpsframe.assembly.resolve import resolve_file
+    from mpsframe.assembly.run import run_simulation
+
+    class ClosedPipe(io.StringIO):
+        def write(self, text):
+            if self.getvalue():  # a first line goes through, as head reads it
+                raise BrokenPipeError(32, "Broken pipe")
+            return super().write(text)
+
+    monkeypatch.setattr(progress_module, "STATUS_EVERY_S", 0.0)  # a status line every step
+    stream = ClosedPipe()
+    out = rundir.create_run_dir(tmp_path / "run")
+    summary = run_simulation(resolve_file(mps.write_scene(tmp_path / "tiny.yaml"), []), out, progress=False,
+                             stream=stream)
+    assert summary["status"] == "completed" and summary["steps"] >= 3 and stream.getvalue().count("mpsframe: t = ") == 1
+    assert rundir.read_summary(out)["status"] == "completed"
