@@ -34,6 +34,8 @@ def _guarded(run: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Nam
         except KeyboardInterrupt:
             print("interrupted", file=sys.stderr)
             return 130
+        except BrokenPipeError:  # its reader went (`mpsframe export RUN | head`): mpsframe.cli ends quietly
+            raise
         except (RecordingError, SinkUnavailable, ValueError) as exc:
             return _fail(f"mpsframe {args.command}: {exc}", BAD_INPUT)
         except OSError as exc:

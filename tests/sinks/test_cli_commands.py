@@ -181,3 +181,26 @@ def test_rerun_missing_under_python_3_10_says_which_python_it_needs(monkeypatch)
     with pytest.raises(SinkUnavailable) as missing:
         rerun_sink.RerunSink.check_available()
     assert "3.11" not in str(missing.value) and "pip install -e '.[record]'" in str(missing.value)
+
+
+def test_a_closed_pipe_is_left_to_the_command_line(tmp_path, monkeypatch):
+    """`mpsframe export RUN | head`: the closing line met the closed pipe after the file
+    was written, and the export said "[Errno 32] Broken pipe", exit 1; mpsframe.cli ends
+    such a command quietly (141, tests/report/test_report_cli.py)."""
+    import _synth as S
+    from mpsframe.sinks import cli_commands
+    from mpsframe.sinks.mcap_sink import McapParams, McapSink
+
+    pytest.importorskip("mcap_ros2")
+    pytest.importorskip("rerun")
+    S.drive(McapSink(McapParams()), S.run_info(tmp_path, 2, 10), [S.frame(0, 10, 2)])
+
+    def closed(*args, file=None, **kwargs):  # stdout's reader has gone; stderr is there
+        if file is None:
+            raise BrokenPipeError(32, "Broken pipe")
+        print(*args, file=file, **kwargs)
+
+    monkeypatch.setattr(cli_commands, "print", closed, raising=False)
+    with pytest.raises(BrokenPipeError):
+        main(["export", str(tmp_path / "run.mcap")])
+    assert (tmp_path / "run.export.rrd").stat().st_size > 0
