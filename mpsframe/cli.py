@@ -4,13 +4,14 @@ Exit codes: 0 done (also a run stopped by max_steps); 1 an output failed during 
 an unexpected error (traceback shown); 2 invalid config, unknown stage or sink, missing
 optional dependency, or a file problem (one paragraph, nothing written); 3 the run
 stopped on a step failure (NaN, a particle leaving the domain, no PPE convergence)
-after writing what it computed; 130 / 143 stopped by SIGINT / SIGTERM after closing
-every output; 141 the reader of its standard output went (``mpsframe schema | head``),
+after writing what it computed; 130 / 143 / 129 stopped by SIGINT / SIGTERM / SIGHUP
+(its terminal closed; ignored under ``nohup``) after closing every output; 141 the reader of its standard output went (``mpsframe schema | head``),
 quietly (``mpsframe report`` writes its files on).  Heavy modules are imported only by the command that needs them.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import signal
 import sys
@@ -119,16 +120,27 @@ def _finish(summary: dict, stop, out: Path) -> int:
     was changed (an upgrade, an edit) while it ran — that import can fail."""
     from mpsframe.assembly.inspect import summary_table
 
-    print(summary_table(summary))
+    _say(summary_table(summary), sys.stdout)
     if summary["status"] == "failed":
         reason = summary.get("stop_reason")
-        print(textwrap.fill(f"mpsframe: error: {summary['message']}. What was computed so far is in {out}.",
-                            width=100, break_long_words=False), file=sys.stderr)
+        _say(textwrap.fill(f"mpsframe: error: {summary['message']}. What was computed so far is in {out}.",
+                           width=100, break_long_words=False), sys.stderr)
         return EXIT_STEP if reason == "step_failure" else EXIT_FAILED
     if summary["status"] == "stopped" and stop.signum is not None:
-        print(f"mpsframe: {summary['message']}; the files are in {out}", file=sys.stderr)
+        _say(f"mpsframe: {summary['message']}; the files are in {out}", sys.stderr)
         return 128 + int(stop.signum)
     return EXIT_OK
+
+
+def _say(text: str, stream) -> None:
+    """Print the end of a run where it can still be read: after its terminal hung up
+    (SIGHUP: EIO) or its reader went (EPIPE) the run's exit code still tells how it ended."""
+    try:
+        print(text, file=stream, flush=True)
+    except OSError as exc:
+        if exc.errno not in (errno.EPIPE, errno.EIO):
+            raise
+        os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())  # the exit's flush stays quiet
 
 
 def cmd_resume(args) -> int:
@@ -268,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mpsframe", description="Config-driven modified-MPS particle simulator for free-surface flow.",
         epilog="exit codes: 0 done, 1 output/internal failure, 2 invalid input, 3 step failure, "
-               "130/143 stopped by SIGINT/SIGTERM, 141 its output's reader closed the pipe")
+               "130/143/129 stopped by SIGINT/SIGTERM/SIGHUP, 141 its output's reader closed the pipe")
     parser.add_argument("--version", "-V", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

@@ -96,9 +96,10 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300, env: dict
                           capture_output=True, text=True, timeout=timeout)
 
 
-def popen_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.Popen:
+def popen_cli(*args: str, cwd: Path | None = None, env: dict | None = None, **popen) -> subprocess.Popen:
+    """``python -m mpsframe.cli ARGS`` started (``popen``: more of Popen's keywords)."""
     return subprocess.Popen([sys.executable, "-m", "mpsframe.cli", *map(str, args)], cwd=cwd, env=cli_env(env),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
 
 
 def assert_one_paragraph_error(stderr: str) -> str:

@@ -71,34 +71,61 @@ def test_run_subprocess_default_dir_and_set(tmp_path, mps, tiny_scene):
     assert "Traceback" not in r.stderr
 
 
-def test_sigint_mid_run(tmp_path, mps, scene_factory):
+def _samples(out, at_least, proc, seconds=240):
+    """Wait until the run in ``out`` has written ``at_least`` gauge samples: it is stepping."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and proc.poll() is None:
+        g = out / "gauges.csv"
+        if g.is_file() and len(g.read_text().splitlines()) >= 1 + at_least:
+            return
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+
+
+# SIGHUP: the terminal closed; before, it killed the run where it stood, its recordings open
+@pytest.mark.parametrize("name, code", [("SIGINT", 130), ("SIGHUP", 129)])
+def test_a_signal_mid_run(tmp_path, mps, scene_factory, name, code):
     scene = scene_factory("long", run={"end_time": 10.0, "gauge_interval": 0.002})
     out = tmp_path / "out"
     proc = mps.popen_cli("run", scene, "--out", out, "--no-progress", cwd=tmp_path)
     try:
-        deadline = time.monotonic() + 240
-        while time.monotonic() < deadline and proc.poll() is None:
-            g = out / "gauges.csv"
-            if g.is_file() and len(g.read_text().splitlines()) >= 4:  # header + 3 samples: stepping
-                break
-            time.sleep(0.2)
-        assert proc.poll() is None, proc.communicate()
-        proc.send_signal(signal.SIGINT)
+        _samples(out, 3, proc)
+        proc.send_signal(getattr(signal, name))
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == code, stderr
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "stopped" and summary["stop_reason"] == "signal SIGINT"
+    assert summary["status"] == "stopped" and summary["stop_reason"] == f"signal {name}"
     assert 0 < summary["t_reached"] < 10.0 and summary["steps"] >= 2
     rows = _csv(out / "gauges.csv")
     assert rows[0] == ["t_s", "mid", "left"] and all(len(r) == 3 for r in rows)
     assert float(rows[-1][0]) == pytest.approx(summary["t_reached"])  # last frame at the stop time
     with np.load(out / "final_state.npz") as z:
         assert int(z["step"]) == summary["steps"]
-    assert str(out) in stderr and "SIGINT" in stderr
+    assert str(out) in stderr and name in stderr
     assert "run stopped" in stdout
+
+
+def test_a_run_started_under_nohup_ignores_sighup(tmp_path, mps, scene_factory):
+    """nohup starts a run with SIGHUP ignored: it must stay so, not turn into a stop."""
+    scene = scene_factory("long", run={"end_time": 10.0, "gauge_interval": 0.002})
+    out = tmp_path / "out"
+    proc = mps.popen_cli("run", scene, "--out", out, "--no-progress", cwd=tmp_path,
+                         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    try:
+        _samples(out, 3, proc)
+        proc.send_signal(signal.SIGHUP)
+        rows = len((out / "gauges.csv").read_text().splitlines())
+        _samples(out, rows + 3, proc)  # still stepping
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    assert json.loads((out / "summary.json").read_text())["stop_reason"] == "signal SIGINT"
 
 
 def test_help_lists_all_commands(mps):

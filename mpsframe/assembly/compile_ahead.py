@@ -211,7 +211,9 @@ def compile_phases(sim, parent: int | None, deadline: float) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the run stops the helper
+    for name in ("SIGINT", "SIGHUP"):  # Ctrl-C and a closed terminal reach the group: the run stops the helper
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
     parser = argparse.ArgumentParser(prog="python -m mpsframe.assembly.compile_ahead")
     parser.add_argument("config")
     parser.add_argument("--l0", type=float, required=True)

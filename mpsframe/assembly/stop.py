@@ -1,4 +1,5 @@
-"""Stop requests: SIGINT/SIGTERM ask the time loop to finish its step and close the
+"""Stop requests: SIGINT/SIGTERM, and SIGHUP (its terminal closed) unless the run was
+started to ignore it (``nohup``), ask the time loop to finish its step and close the
 outputs; a second signal aborts at once.  A run of hours must lose nothing on Ctrl-C."""
 from __future__ import annotations
 
@@ -25,9 +26,15 @@ class StopRequest:
         return self._event.is_set()
 
 
+# SIGHUP: the terminal the run was started from closed (a window shut, an ssh session lost),
+# which killed the run where it stood, its recordings open; not on Windows
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM) + ((signal.SIGHUP,) if hasattr(signal, "SIGHUP") else ())
+
+
 @contextmanager
-def handle_signals(stop: StopRequest, signums=(signal.SIGINT, signal.SIGTERM)):
-    """SIGINT/SIGTERM set ``stop``; a second one raises KeyboardInterrupt (hard stop).
+def handle_signals(stop: StopRequest, signums=STOP_SIGNALS):
+    """Each of ``signums`` sets ``stop``; a second one raises KeyboardInterrupt (hard stop).
+    A signal the process was started to ignore (``nohup`` ignores SIGHUP) stays ignored.
 
     Only the main thread may install handlers; elsewhere this does nothing.
     """
@@ -39,10 +46,13 @@ def handle_signals(stop: StopRequest, signums=(signal.SIGINT, signal.SIGTERM)):
         if stop.is_set():
             raise KeyboardInterrupt
         stop.set(signum)
-        print(f"\nmpsframe: {signal.Signals(signum).name} received: finishing the current step "
-              "and closing the outputs (send it again to abort at once).", file=sys.stderr, flush=True)
+        try:  # after a hangup, or with its reader gone, stderr cannot be written: the stop goes on
+            print(f"\nmpsframe: {signal.Signals(signum).name} received: finishing the current step "
+                  "and closing the outputs (send it again to abort at once).", file=sys.stderr, flush=True)
+        except OSError:
+            pass
 
-    previous = {s: signal.signal(s, handler) for s in signums}
+    previous = {s: signal.signal(s, handler) for s in signums if signal.getsignal(s) is not signal.SIG_IGN}
     try:
         yield stop
     finally:
