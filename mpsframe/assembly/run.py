@@ -196,6 +196,7 @@ def run_simulation(
             probe_names=tuple(p.name for p in cfg.scene.probes),
             inflow_names=tuple(f.name for f in cfg.scene.inflows), end_time=t_end,
             resumed_at=resume.t if resume else None, segment=len(earlier_segments(resume.previous)) if resume else 0,
+            stop_requested=stop.is_set,
         )
         entries_before = rundir.entries_under(run_dir) if resume is not None else set()
         try:

@@ -110,6 +110,9 @@ class RunInfo:
     resumed_at: float | None = None
     #: 0 for a fresh run, k for its k-th continuation (``mpsframe resume``)
     segment: int = 0
+    #: whether the run has been asked to stop (Ctrl-C, SIGTERM): a sink that waits at its
+    #: open (a ros2 output's wait_for_subscribers_s) stops waiting
+    stop_requested: Callable[[], bool] = lambda: False
 
     def output_path(self, filename: str) -> Path:
         """``run_dir/filename``; in a continuation ``run_dir/<stem>.seg<k><suffix>``, so a

@@ -26,7 +26,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import time
-from typing import Any, ClassVar, Literal, Mapping
+from typing import Any, Callable, ClassVar, Literal, Mapping
 
 import numpy as np
 from pydantic import Field, field_validator
@@ -117,10 +117,12 @@ class RosContext:
             self.context.try_shutdown()
             raise
 
-    def wait_for_subscribers(self, publishers: list, timeout_s: float) -> bool:
-        """Wait until every publisher has a subscriber, up to ``timeout_s``."""
+    def wait_for_subscribers(self, publishers: list, timeout_s: float,
+                             stop: Callable[[], bool] = lambda: False) -> bool:
+        """Wait until every publisher has a subscriber, up to ``timeout_s`` or until
+        ``stop()`` (Ctrl-C on the run waited out the whole timeout)."""
         end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
+        while time.monotonic() < end and not stop():
             if all(p.get_subscription_count() > 0 for p in publishers):
                 return True
             time.sleep(0.02)
@@ -233,7 +235,7 @@ class Ros2Sink(Sink):
         self._cloud_due = rm.CloudSchedule(p.cloud_every_s)
         self._mask_types = list(p.cloud_types)
         if p.wait_for_subscribers_s > 0:
-            self._ros.wait_for_subscribers(list(self._pubs.values()), p.wait_for_subscribers_s)
+            self._ros.wait_for_subscribers(list(self._pubs.values()), p.wait_for_subscribers_s, run.stop_requested)
 
     def write(self, frame: Frame) -> None:
         f = frame.fields

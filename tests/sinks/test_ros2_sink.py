@@ -60,3 +60,17 @@ def test_subscriber_receives_gauges_cloud_and_clock(listener, tmp_path, dim):
         got = rm.decode_cloud(c)
         for name, want in S.expected_cloud(fr.fields).items():
             np.testing.assert_array_equal(got[name], want.astype(got[name].dtype), err_msg=name)
+
+
+def test_a_stop_ends_the_wait_for_subscribers(tmp_path):
+    """Ctrl-C on a run whose ros2 output waits for subscribers at its open: the run sat
+    out the whole wait_for_subscribers_s (54 s of a 60 s wait) before it stopped."""
+    import dataclasses
+    import time
+
+    asked = time.monotonic() + 0.5
+    run = dataclasses.replace(S.run_info(tmp_path, 2, 10), stop_requested=lambda: time.monotonic() > asked)
+    sink = Ros2Sink(Ros2Params(topic_prefix="/stop_wait", wait_for_subscribers_s=60.0))
+    started = time.monotonic()
+    S.drive(sink, run, [])
+    assert 0.5 <= time.monotonic() - started < 20.0
