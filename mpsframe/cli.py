@@ -5,13 +5,14 @@ an unexpected error (traceback shown); 2 invalid config, unknown stage or sink, 
 optional dependency, or a file problem (one paragraph, nothing written); 3 the run
 stopped on a step failure (NaN, a particle leaving the domain, no PPE convergence)
 after writing what it computed; 130 / 143 / 129 stopped by SIGINT / SIGTERM / SIGHUP
-(its terminal closed; ignored under ``nohup``) after closing every output; 141 the reader of its standard output went (``mpsframe schema | head``),
-quietly (``mpsframe report`` writes its files on).  Heavy modules are imported only by the command that needs them.
+(its terminal closed; ignored under ``nohup``) after closing every output; 141 the
+reader of its standard output went (``mpsframe schema | head``), quietly (``mpsframe
+report`` writes its files on).  Heavy modules are imported only by the command that
+needs them.
 """
 from __future__ import annotations
 
 import argparse
-import errno
 import os
 import signal
 import sys
@@ -119,28 +120,20 @@ def _finish(summary: dict, stop, out: Path) -> int:
     is imported when the run starts: a run of hours must not end by importing code that
     was changed (an upgrade, an edit) while it ran — that import can fail."""
     from mpsframe.assembly.inspect import summary_table
+    from mpsframe.streams import ReaderTolerantStream
 
-    _say(summary_table(summary), sys.stdout)
+    # after a hangup (SIGHUP) or with its reader gone these say nothing; the exit code still tells
+    stdout, stderr = ReaderTolerantStream(sys.stdout), ReaderTolerantStream(sys.stderr)
+    print(summary_table(summary), file=stdout, flush=True)
     if summary["status"] == "failed":
         reason = summary.get("stop_reason")
-        _say(textwrap.fill(f"mpsframe: error: {summary['message']}. What was computed so far is in {out}.",
-                           width=100, break_long_words=False), sys.stderr)
+        print(textwrap.fill(f"mpsframe: error: {summary['message']}. What was computed so far is in {out}.",
+                            width=100, break_long_words=False), file=stderr, flush=True)
         return EXIT_STEP if reason == "step_failure" else EXIT_FAILED
     if summary["status"] == "stopped" and stop.signum is not None:
-        _say(f"mpsframe: {summary['message']}; the files are in {out}", sys.stderr)
+        print(f"mpsframe: {summary['message']}; the files are in {out}", file=stderr, flush=True)
         return 128 + int(stop.signum)
     return EXIT_OK
-
-
-def _say(text: str, stream) -> None:
-    """Print the end of a run where it can still be read: after its terminal hung up
-    (SIGHUP: EIO) or its reader went (EPIPE) the run's exit code still tells how it ended."""
-    try:
-        print(text, file=stream, flush=True)
-    except OSError as exc:
-        if exc.errno not in (errno.EPIPE, errno.EIO):
-            raise
-        os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())  # the exit's flush stays quiet
 
 
 def cmd_resume(args) -> int:
@@ -362,7 +355,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except BrokenPipeError:  # `mpsframe schema | head`: the reader has what it wanted
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit's flush stays quiet
+        from mpsframe.streams import silence
+
+        silence(sys.stdout)  # the exit's flush stays quiet
         return 128 + signal.SIGPIPE
     except _user_errors() as exc:
         return error(_explain(exc))

@@ -50,8 +50,7 @@ def fluid_minimum_mib(cfg) -> float:
     shipped configs holds 1.8-3.0 times this (tests/assembly/test_memory_estimate.py), so
     a run this exceeds the machine's memory cannot fit."""
     from mpsframe.assembly.context import scene_context
-    from mpsframe.assembly.implied_sinks import output_intervals
-    from mpsframe.assembly.pipeline import list_radii, viscous_dt_limit
+    from mpsframe.assembly.pipeline import list_radii
     from mpsframe.core.lattice import stencil_offsets
 
     scene, l0 = cfg.scene, cfg.numerics.l0

@@ -4,9 +4,7 @@ at the recent rate (a 3D run from rest slows down as its flow develops: bend90 a
 l0 makes 0.34 steps/s from rest and 0.24 once the water runs, with shorter steps)."""
 from __future__ import annotations
 
-import errno
 import math
-import os
 import sys
 import textwrap
 import threading
@@ -31,44 +29,6 @@ def _hms(s: float) -> str:
         return "?"
     s = int(round(s))
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
-
-
-class ReaderTolerantStream:
-    """A text stream for what a run shows that writes nothing more, instead of raising,
-    once its reader has gone (``mpsframe run ... 2>&1 | head``, a pager quit): the run
-    goes on, as after its terminal hung up.  A status line met the closed pipe, and the
-    run was marked failed ("writing the run directory failed after step 424: Broken pipe")."""
-
-    def __init__(self, stream):
-        self._stream = stream
-        self.reader_gone = False
-
-    def write(self, text: str) -> int:
-        if not self.reader_gone:
-            try:
-                return self._stream.write(text)
-            except OSError as exc:
-                self._gone(exc)
-        return len(text)
-
-    def flush(self) -> None:
-        if not self.reader_gone:
-            try:
-                self._stream.flush()
-            except OSError as exc:
-                self._gone(exc)
-
-    def _gone(self, exc: OSError) -> None:
-        if exc.errno not in (errno.EPIPE, errno.EIO):  # EIO: the terminal hung up (SIGHUP, assembly/stop.py)
-            raise exc
-        self.reader_gone = True
-        try:  # the interpreter's flush of the stream at exit then stays quiet too
-            os.dup2(os.open(os.devnull, os.O_WRONLY), self._stream.fileno())
-        except (AttributeError, OSError, ValueError):
-            pass
-
-    def __getattr__(self, name):  # isatty, fileno, encoding... of the stream itself
-        return getattr(self._stream, name)
 
 
 class Progress:

@@ -31,13 +31,14 @@ from mpsframe.assembly.memory import first_run_extra_mib, helper_fits, memory_es
 from mpsframe.assembly.outputs import OutputFailure, Outputs
 from mpsframe.assembly.pipeline import Simulation, StepFailure, build_simulation
 from mpsframe.assembly.preflight import load_gauge_references, load_velocity_references
-from mpsframe.assembly.progress import Progress, ReaderTolerantStream, SlowStartNotice, isatty
+from mpsframe.assembly.progress import Progress, SlowStartNotice, isatty
 from mpsframe.assembly.resolve import Resolved
 from mpsframe.assembly.resume import ResumeError, ResumePoint, check_scene_kept, restore
 from mpsframe.assembly.stop import StopRequest, interrupted
 from mpsframe.assembly.summary import RunClock, earlier_segments, failure_message, make_summary, process_age_s
 from mpsframe.atomic_files import os_error_reason
 from mpsframe.sinks.base import RunInfo
+from mpsframe.streams import ReaderTolerantStream
 
 
 @dataclass

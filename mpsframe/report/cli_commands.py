@@ -5,7 +5,6 @@ Heavy imports (matplotlib, scipy) happen only when the command runs.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 
@@ -27,31 +26,17 @@ def register_commands(subparsers) -> None:
     p.set_defaults(func=run_report_command)
 
 
-class _Printer:
-    """``print`` to stdout until its reader goes (``mpsframe report RUN | head``), then
-    nothing: the report's files are still written, where the closed pipe stopped it."""
-
-    def __init__(self) -> None:
-        self.open = True
-
-    def __call__(self, msg: str) -> None:
-        if not self.open:
-            return
-        try:
-            print(msg, flush=True)
-        except BrokenPipeError:
-            self.open = False
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit's flush stays quiet
-
-
 def run_report_command(args: argparse.Namespace) -> int:
     """Exit 0 on success (also for partial records), 2 if RUN_DIR is not a reportable run."""
     from mpsframe.report.rundir import ReportError
+    from mpsframe.streams import ReaderTolerantStream
 
     try:
         from mpsframe.report.build import make_report
 
-        log = (lambda msg: None) if getattr(args, "quiet", False) else _Printer()
+        # a reader that goes (`mpsframe report RUN | head`) leaves the report writing its files
+        out = ReaderTolerantStream(sys.stdout)
+        log = (lambda msg: None) if getattr(args, "quiet", False) else (lambda msg: print(msg, file=out, flush=True))
         result = make_report(args.run_dir, args.out, log=log, overrides=getattr(args, "overrides", []))
     except ReportError as exc:
         print(f"mpsframe report: error: {exc}", file=sys.stderr)

@@ -151,7 +151,6 @@ def test_a_closed_pipe_ends_the_command_quietly(mps):
     """`mpsframe schema | head -1` said "a file could not be read or written: Broken pipe"
     and exited 2, as if the input were bad: the reader only had what it wanted."""
     proc = mps.popen_cli("schema")
-    proc.stdout.readline()
-    proc.stdout.close()
+    proc.stdout.close()  # before it writes (the 70 kB schema fits a pipe's buffer and a read of its start)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 141 and err == ""
