@@ -9,6 +9,7 @@ from mpsframe import cli
 from mpsframe.assembly import rundir
 from mpsframe.assembly.resolve import resolve_file
 from mpsframe.assembly.run import run_simulation
+from mpsframe.config.loader import load_config
 
 
 @pytest.fixture
@@ -42,15 +43,24 @@ def test_plugin_kernel_runs(tmp_path, wendland_scene):
     assert "wendland" in (tmp_path / "w" / "config.resolved.yaml").read_text()
 
 
-def test_relative_plugin_path_and_name_clash(tmp_path, capsys, mps):
-    """A relative entry is found beside the scene; a second file registering the same
-    name is a clash, reported as a config error naming the plugins entry."""
+def test_relative_plugin_path_and_name_clash(tmp_path, capsys, mps, monkeypatch):
+    """A relative entry of the scene file is found beside it, one typed with --set from
+    the current directory (as --out is); a second file registering the same name is a
+    clash, reported as a config error naming the plugins entry."""
     import shutil
 
-    shutil.copy(mps.PLUGINS / "wendland_kernel.py", tmp_path / "wendland_kernel.py")
-    scene = mps.write_scene(tmp_path / "rel.yaml", mps.tiny_scene_dict(
-        plugins=["wendland_kernel.py"], numerics={"stages": {"kernel": {"type": "quadratic"}}}))
-    code = cli.main(["check", str(scene), "--set", f"plugins=[{mps.PLUGINS / 'wendland_kernel.py'}, wendland_kernel.py]"])
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "here").mkdir()
+    shutil.copy(mps.PLUGINS / "wendland_kernel.py", tmp_path / "cases" / "wendland_kernel.py")
+    shutil.copy(mps.PLUGINS / "wendland_kernel.py", tmp_path / "here" / "typed_kernel.py")
+    scene = mps.write_scene(tmp_path / "cases" / "rel.yaml", mps.tiny_scene_dict(
+        plugins=["wendland_kernel.py"], numerics={"stages": {"kernel": {"type": "wendland"}}}))
+    beside = mps.run_cli("check", scene, cwd=tmp_path / "here")  # its own process: its own registry
+    assert beside.returncode == 0 and "[plugin file wendland_kernel.py]" in beside.stdout, beside.stderr
+    monkeypatch.chdir(tmp_path / "here")
+    typed = load_config(scene, ["plugins=[typed_kernel.py]"])[0]
+    assert typed.plugins == [str(tmp_path / "here" / "typed_kernel.py")]
+    code = cli.main(["check", str(scene), "--set", f"plugins=[{mps.PLUGINS / 'wendland_kernel.py'}, typed_kernel.py]"])
     err = capsys.readouterr().err
     assert code == 2
     msg = mps.assert_one_paragraph_error(err)

@@ -260,20 +260,37 @@ def explain_validation_error(err: ValidationError, lines: LineMap, source: str, 
     return "invalid config: " + "; ".join(parts) + tail + "."
 
 
-def inline_hydrograph_files(data: dict[str, Any], base_dir: Path, lines: LineMap, source: str,
-                            overrides: Iterable[str] = ()) -> None:
-    """Put the rows of every inflow ``discharge`` given as a file name in place of the name
-    (mpsframe/config/hydrograph_file.py): relative to ``base_dir``, the scene file's
-    folder, or, where a ``--set`` of ``overrides`` gave it, to the current directory, as
-    every other file named on the command line (a resumed run's scene file is the run
-    directory's config.resolved.yaml)."""
+def typed_files_from_here(data: dict[str, Any], overrides: Iterable[str]) -> None:
+    """Make the relative file names a ``--set`` of ``overrides`` gave (a plugin, an
+    inflow's hydrograph) absolute from the current directory, as every file named on the
+    command line is (``--out``, a run directory); the scene file's own names stay
+    relative to it.  A resumed run's scene file is its run directory's
+    config.resolved.yaml, beside which no one keeps a new forecast."""
+    def here(name: Any) -> Any:
+        return str(Path.cwd() / name) if isinstance(name, str) and not Path(name).is_absolute() else name
+
+    def typed(dotted: str) -> bool:
+        return any(override_reaches(item, dotted) for item in overrides)
+
+    if isinstance(data.get("plugins"), list):
+        data["plugins"] = [here(f) if typed(f"plugins.{k}") else f for k, f in enumerate(data["plugins"])]
+    scene = data.get("scene")
+    inflows = scene.get("inflows") if isinstance(scene, dict) else None
+    for k, inflow in enumerate(inflows if isinstance(inflows, list) else []):
+        if isinstance(inflow, dict) and typed(f"scene.inflows.{k}.discharge"):
+            inflow["discharge"] = here(inflow.get("discharge"))
+
+
+def inline_hydrograph_files(data: dict[str, Any], base_dir: Path, lines: LineMap, source: str) -> None:
+    """Put the rows of every inflow ``discharge`` given as a file name (relative to
+    ``base_dir``, the scene file's folder) in place of the name
+    (mpsframe/config/hydrograph_file.py)."""
     scene = data.get("scene")
     inflows = scene.get("inflows") if isinstance(scene, dict) else None
     for k, inflow in enumerate(inflows if isinstance(inflows, list) else []):
         if isinstance(inflow, dict) and isinstance(inflow.get("discharge"), str):
-            typed = any(override_reaches(item, f"scene.inflows.{k}.discharge") for item in overrides)
             try:
-                inflow["discharge"] = read_hydrograph((Path.cwd() if typed else base_dir) / inflow["discharge"])
+                inflow["discharge"] = read_hydrograph(base_dir / inflow["discharge"])
             except HydrographFileError as exc:
                 where = format_location(("scene", "inflows", k, "discharge"), lines, source)
                 raise ConfigError(f"invalid config: {where}: {exc}.") from None
@@ -298,7 +315,8 @@ def load_config(path: Path, overrides: Iterable[str] = (),
         return format_location(key, lines, Path(path).name)
 
     data = {k: (v if k == "parameters" else substitute_parameters(v, params, (k,), locate)) for k, v in data.items()}
-    inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name, overrides)
+    typed_files_from_here(data, overrides)
+    inline_hydrograph_files(data, Path(path).resolve().parent, lines, Path(path).name)
     try:
         cfg = Config.model_validate(data)
     except ValidationError as err:
