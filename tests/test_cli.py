@@ -108,12 +108,20 @@ def test_a_signal_mid_run(tmp_path, mps, scene_factory, name, code):
     assert "run stopped" in stdout
 
 
+def _ignore_sighup_and_sigint():
+    for s in (signal.SIGHUP, signal.SIGINT):
+        signal.signal(s, signal.SIG_IGN)
+
+
 def test_a_run_started_under_nohup_ignores_sighup(tmp_path, mps, scene_factory):
-    """nohup starts a run with SIGHUP ignored: it must stay so, not turn into a stop."""
+    """nohup starts a run with SIGHUP ignored: it must stay so, not turn into a stop.
+    Ctrl-C is taken even where it came ignored, as in a pytest-xdist worker's child or a
+    job a script put in the background (with SIGINT kept ignored the run went on to a
+    splash leaving the domain)."""
     scene = scene_factory("long", run={"end_time": 10.0, "gauge_interval": 0.002})
     out = tmp_path / "out"
     proc = mps.popen_cli("run", scene, "--out", out, "--no-progress", cwd=tmp_path,
-                         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+                         preexec_fn=_ignore_sighup_and_sigint)
     try:
         _samples(out, 3, proc)
         proc.send_signal(signal.SIGHUP)

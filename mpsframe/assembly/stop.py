@@ -27,14 +27,17 @@ class StopRequest:
 
 
 # SIGHUP: the terminal the run was started from closed (a window shut, an ssh session lost),
-# which killed the run where it stood, its recordings open; not on Windows
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM) + ((signal.SIGHUP,) if hasattr(signal, "SIGHUP") else ())
+# which killed the run where it stood, its recordings open; not on Windows.  Started to
+# ignore it (nohup), the run keeps ignoring it; SIGINT and SIGTERM are taken even where
+# they came ignored (a job a shell script put in the background, a pytest-xdist worker)
+HUP = (signal.SIGHUP,) if hasattr(signal, "SIGHUP") else ()
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM) + HUP
 
 
 @contextmanager
 def handle_signals(stop: StopRequest, signums=STOP_SIGNALS):
     """Each of ``signums`` sets ``stop``; a second one raises KeyboardInterrupt (hard stop).
-    A signal the process was started to ignore (``nohup`` ignores SIGHUP) stays ignored.
+    SIGHUP stays ignored where the process was started to ignore it (``nohup``).
 
     Only the main thread may install handlers; elsewhere this does nothing.
     """
@@ -52,7 +55,8 @@ def handle_signals(stop: StopRequest, signums=STOP_SIGNALS):
         except OSError:
             pass
 
-    previous = {s: signal.signal(s, handler) for s in signums if signal.getsignal(s) is not signal.SIG_IGN}
+    previous = {s: signal.signal(s, handler) for s in signums
+                if not (s in HUP and signal.getsignal(s) is signal.SIG_IGN)}
     try:
         yield stop
     finally:
