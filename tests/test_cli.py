@@ -87,7 +87,10 @@ def _samples(out, at_least, proc, seconds=240):
 def test_a_signal_mid_run(tmp_path, mps, scene_factory, name, code):
     scene = scene_factory("long", run={"end_time": 10.0, "gauge_interval": 0.002})
     out = tmp_path / "out"
-    proc = mps.popen_cli("run", scene, "--out", out, "--no-progress", cwd=tmp_path)
+    # started as from a terminal: with SIGHUP at its default, where this test process may
+    # have it ignored (a suite started under nohup)
+    proc = mps.popen_cli("run", scene, "--out", out, "--no-progress", cwd=tmp_path,
+                         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
     try:
         _samples(out, 3, proc)
         proc.send_signal(getattr(signal, name))
