@@ -5,6 +5,7 @@ l0 makes 0.34 steps/s from rest and 0.24 once the water runs, with shorter steps
 from __future__ import annotations
 
 import math
+import os
 import sys
 import textwrap
 import threading
@@ -170,8 +171,15 @@ class SlowStartNotice:
         return self._said
 
 
+# columns below which a terminal shows no bar: tqdm draws nothing in a terminal of no
+# width (`script`, `docker run -t` without a size), and the run showed nothing for hours
+BAR_MIN_COLUMNS = 20
+
+
 def isatty(stream) -> bool:
+    """Whether ``stream`` is a terminal wide enough for the bar; otherwise the run prints
+    status lines."""
     try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):
+        return bool(stream.isatty()) and os.get_terminal_size(stream.fileno()).columns >= BAR_MIN_COLUMNS
+    except (AttributeError, ValueError, OSError):
         return False

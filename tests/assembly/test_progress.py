@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import time
 
+import pytest
+
 import mpsframe.assembly.progress as progress_module
 from mpsframe.assembly.progress import Progress
 
@@ -154,3 +156,26 @@ def test_a_run_goes_on_when_the_reader_of_its_status_lines_goes(tmp_path, mps, m
                              stream=stream)
     assert summary["status"] == "completed" and summary["steps"] >= 3 and stream.getvalue().count("mpsframe: t = ") == 1
     assert rundir.read_summary(out)["status"] == "completed"
+
+
+@pytest.mark.parametrize("columns, bar", [(100, True), (0, False)])
+def test_a_terminal_of_no_width_gets_status_lines(columns, bar):
+    """A pseudo-terminal without a size (`script`, `docker run -t`): tqdm drew nothing
+    in it and, as the bar stands in for the status lines, the run showed nothing at all."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    from mpsframe.assembly.progress import isatty
+
+    leader, follower = pty.openpty()
+    try:
+        fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
+        with os.fdopen(os.dup(follower), "w") as terminal:
+            assert isatty(terminal) is bar
+    finally:
+        os.close(leader)
+        os.close(follower)
+    assert isatty(io.StringIO()) is False
